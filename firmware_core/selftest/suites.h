@@ -1,0 +1,17 @@
+// The list of self-test suites. Each module of firmware_core adds its suite here; the
+// controller image and the host test both call run_all_suites().
+#pragma once
+
+#include "check.h"
+
+namespace sf {
+namespace selftest {
+
+void run_core_checks(Checker& c);
+
+inline void run_all_suites(Checker& c) {
+  run_core_checks(c);
+}
+
+}  // namespace selftest
+}  // namespace sf

@@ -1,0 +1,57 @@
+# Images for the emulated Cortex-M7 board (qemu-system-arm -M mps2-an500) and their tests.
+set(BOARD_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+set(QEMU_RUN ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh)
+
+add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp call_main.c)
+target_include_directories(board_mps2_an500 PUBLIC .)
+target_compile_options(board_mps2_an500 PRIVATE -fstack-usage)
+target_link_libraries(board_mps2_an500 PRIVATE slowfeat_warnings)
+
+# slowfeat_board_image(NAME SOURCES... [DEFINES ...]): a linked image with the heap trap.
+function(slowfeat_board_image name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEFINES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${BOARD_LD})
+  target_compile_definitions(${name} PRIVATE ${ARG_DEFINES})
+  target_compile_options(${name} PRIVATE -fstack-usage)
+  # --whole-archive keeps the vector table and handlers that nothing references by name.
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} -Wl,--whole-archive board_mps2_an500 -Wl,--no-whole-archive
+                        slowfeat_warnings m)
+  target_link_options(${name} PRIVATE -T${BOARD_LD} -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map
+                      -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r
+                      -Wl,--print-memory-usage)
+endfunction()
+
+slowfeat_board_image(selftest SOURCES selftest_main.cpp LIBS firmware_selftest)
+slowfeat_board_image(selftest_deliberate_failure SOURCES selftest_main.cpp LIBS firmware_selftest
+                     DEFINES SF_SELFTEST_DELIBERATE_FAILURE)
+slowfeat_board_image(probe_heap SOURCES probe_main.cpp DEFINES SF_PROBE_HEAP)
+slowfeat_board_image(probe_usage_fault SOURCES probe_main.cpp DEFINES SF_PROBE_USAGE_FAULT)
+slowfeat_board_image(probe_exit_status SOURCES probe_main.cpp DEFINES SF_PROBE_EXIT_STATUS)
+
+# The self-test itself: every firmware_core check on the emulated controller.
+add_test(NAME firmware.selftest COMMAND ${QEMU_RUN} $<TARGET_FILE:selftest>)
+set_tests_properties(firmware.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+# Tests of the harness: a failing check, a fault, heap use and an exit status must each reach CTest.
+add_test(NAME firmware.harness.failing_check_fails
+         COMMAND ${QEMU_RUN} --expect-exit 1 $<TARGET_FILE:selftest_deliberate_failure>)
+set_tests_properties(firmware.harness.failing_check_fails PROPERTIES
+                     PASS_REGULAR_EXPRESSION "FAIL harness.deliberate_failure: 1 \\+ 1 == 3")
+add_test(NAME firmware.harness.heap_use_traps COMMAND ${QEMU_RUN} --expect-exit 99 $<TARGET_FILE:probe_heap>)
+add_test(NAME firmware.harness.fault_exits COMMAND ${QEMU_RUN} --expect-exit 106 $<TARGET_FILE:probe_usage_fault>)
+add_test(NAME firmware.harness.exit_status_passes COMMAND ${QEMU_RUN} --expect-exit 42 $<TARGET_FILE:probe_exit_status>)
+
+# Budgets: flash, RAM and stack frames of the self-test image against firmware_core/budgets.txt.
+set(BUDGET_SH ${PROJECT_SOURCE_DIR}/tools/budget.sh)
+add_test(NAME firmware.budget
+         COMMAND ${BUDGET_SH} --check ${PROJECT_SOURCE_DIR}/firmware_core/budgets.txt
+                 $<TARGET_FILE:selftest> ${PROJECT_BINARY_DIR})
+# The budget check must fail against budgets that are too small.
+add_test(NAME firmware.budget.detects_overrun
+         COMMAND ${BUDGET_SH} --check ${CMAKE_CURRENT_SOURCE_DIR}/tiny_budgets.txt
+                 $<TARGET_FILE:selftest> ${PROJECT_BINARY_DIR})
+set_tests_properties(firmware.budget.detects_overrun PROPERTIES
+                     PASS_REGULAR_EXPRESSION "OVER BUDGET: flash_bytes.*OVER BUDGET: ram_bytes.*OVER BUDGET: max_stack_frame_bytes")
+# No allocator may be linked into an image: the symbols must be absent.
+add_test(NAME firmware.no_allocator_linked
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/check_no_allocator.sh $<TARGET_FILE:selftest>)

@@ -1,0 +1,23 @@
+// The controller self-test: runs every firmware_core suite on the emulated board and exits
+// with 0 when all checks pass, 1 otherwise (QEMU returns that status to CTest).
+// Built twice: once as is, once with SF_SELFTEST_DELIBERATE_FAILURE, which adds a check that
+// must fail, so that a test of the harness proves failures reach CTest.
+#include "check.h"
+#include "semihosting.h"
+#include "suites.h"
+
+int main() {
+  sf::selftest::Checker checker(sf::board::semihost_write);
+  checker.print("slowfeat firmware self-test on mps2-an500 (Cortex-M7)\n");
+  sf::selftest::run_all_suites(checker);
+#ifdef SF_SELFTEST_DELIBERATE_FAILURE
+  checker.begin_suite("harness.deliberate_failure");
+  SF_CHECK(checker, 1 + 1 == 3);
+#endif
+  checker.print("selftest: ");
+  checker.print_uint(checker.checks());
+  checker.print(" checks, ");
+  checker.print_uint(checker.failures());
+  checker.print(" failures\n");
+  return checker.failures() == 0 ? 0 : 1;
+}

@@ -1,0 +1,101 @@
+// Startup for the emulated Cortex-M7 (MPS2 AN500): vector table, reset handler, fault
+// handlers and the heap trap. Every fault ends the emulation with status 100 + exception
+// number, so a crash on the controller is a failed test, never a hang.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "semihosting.h"
+
+extern "C" {
+extern uint32_t __stack_top;
+extern uint32_t __data_start, __data_end, __data_load, __bss_start, __bss_end;
+void __libc_init_array();
+int sf_call_main(void);  // call_main.c: C++ may not call main itself
+void Reset_Handler();
+// newlib's __libc_init_array calls these; with -nostartfiles nobody else provides them.
+void _init() {}
+void _fini() {}
+}
+
+namespace {
+
+constexpr int kFaultExitBase = 100;
+constexpr int kHeapExitStatus = 99;
+
+[[noreturn]] void fault_exit(int exception_number, const char* name) {
+  sf::board::semihost_write("FATAL: ");
+  sf::board::semihost_write(name);
+  sf::board::semihost_write(" on the controller\n");
+  sf::board::semihost_exit(kFaultExitBase + exception_number);
+}
+
+void nmi_handler() { fault_exit(2, "NMI"); }
+void hard_fault_handler() { fault_exit(3, "HardFault"); }
+void mem_manage_handler() { fault_exit(4, "MemManage fault"); }
+void bus_fault_handler() { fault_exit(5, "BusFault"); }
+void usage_fault_handler() { fault_exit(6, "UsageFault"); }
+void unexpected_handler() { fault_exit(15, "unexpected interrupt"); }
+
+using Handler = void (*)();
+
+}  // namespace
+
+// The vector table: initial stack pointer, then handlers (exceptions 1..15, 16 IRQs unused).
+extern "C" __attribute__((section(".isr_vector"), used)) const Handler g_vector_table[32] = {
+    reinterpret_cast<Handler>(&__stack_top),
+    Reset_Handler,
+    nmi_handler,
+    hard_fault_handler,
+    mem_manage_handler,
+    bus_fault_handler,
+    usage_fault_handler,
+    unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,  // reserved
+    unexpected_handler,                                                              // SVCall
+    unexpected_handler, unexpected_handler,                                          // debug, reserved
+    unexpected_handler,                                                              // PendSV
+    unexpected_handler,                                                              // SysTick
+    unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,
+    unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,
+    unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,
+    unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,
+};
+
+extern "C" void Reset_Handler() {
+  // Enable CP10/CP11 (the FPU) before any floating-point instruction runs.
+  volatile uint32_t* const cpacr = reinterpret_cast<volatile uint32_t*>(0xE000ED88u);
+  *cpacr |= (0xFu << 20);
+  __asm__ volatile("dsb\n isb" ::: "memory");
+  // Enable the MemManage, BusFault and UsageFault handlers (SHCSR) so that each fault gets
+  // its own exit code instead of escalating to HardFault; trap divide by zero (CCR.DIV_0_TRP).
+  volatile uint32_t* const shcsr = reinterpret_cast<volatile uint32_t*>(0xE000ED24u);
+  *shcsr |= (1u << 16) | (1u << 17) | (1u << 18);
+  volatile uint32_t* const ccr = reinterpret_cast<volatile uint32_t*>(0xE000ED14u);
+  *ccr |= (1u << 4);
+
+  const size_t data_bytes = static_cast<size_t>(reinterpret_cast<uint8_t*>(&__data_end) -
+                                                reinterpret_cast<uint8_t*>(&__data_start));
+  std::memcpy(&__data_start, &__data_load, data_bytes);
+  const size_t bss_bytes = static_cast<size_t>(reinterpret_cast<uint8_t*>(&__bss_end) -
+                                               reinterpret_cast<uint8_t*>(&__bss_start));
+  std::memset(&__bss_start, 0, bss_bytes);
+  __libc_init_array();
+  sf::board::semihost_exit(sf_call_main());
+}
+
+// Heap policy: firmware links no working allocator. The image is linked with
+// -Wl,--wrap=malloc,... so every allocation (operator new included, which calls malloc)
+// lands here and ends the run loudly; _sbrk refuses memory for anything that slips past.
+extern "C" {
+[[noreturn]] static void heap_trap(const char* what) {
+  sf::board::semihost_write("FATAL: heap use on the controller (");
+  sf::board::semihost_write(what);
+  sf::board::semihost_write("); firmware_core must not allocate\n");
+  sf::board::semihost_exit(kHeapExitStatus);
+}
+void* __wrap_malloc(size_t) { heap_trap("malloc"); }
+void* __wrap_calloc(size_t, size_t) { heap_trap("calloc"); }
+void* __wrap_realloc(void*, size_t) { heap_trap("realloc"); }
+void* __wrap__malloc_r(void*, size_t) { heap_trap("_malloc_r"); }
+void* _sbrk(ptrdiff_t) { heap_trap("_sbrk"); }
+}

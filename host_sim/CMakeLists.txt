@@ -1,0 +1,18 @@
+# host_sim: the planar UR10 twin, host I/O and the `slowfeat` experiment program.
+add_library(host_io STATIC
+  src/io/files.cpp
+  src/io/npy.cpp
+)
+target_include_directories(host_io PUBLIC include)
+target_link_libraries(host_io PRIVATE slowfeat_warnings)
+
+configure_file(app/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_version.h @ONLY)
+
+# One file per subcommand; main.cpp wires them (see app/commands.h).
+add_executable(slowfeat
+  app/main.cpp
+  app/cmd_info.cpp
+  app/cmd_selftest.cpp
+)
+target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)

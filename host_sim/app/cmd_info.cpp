@@ -1,0 +1,21 @@
+// `slowfeat info`: what this build is (version, compiler, build type, blob format).
+#include <cstdio>
+
+#include "commands.h"
+#include "slowfeat/core/blob.h"
+#include "slowfeat_version.h"
+
+namespace sf {
+namespace app {
+
+void add_info_command(CLI::App& app, ExitStatus&) {
+  CLI::App* cmd = app.add_subcommand("info", "Print build information");
+  cmd->callback([] {
+    std::printf("slowfeat %s\n", SLOWFEAT_VERSION);
+    std::printf("build type: %s\ncompiler: %s\n", SLOWFEAT_BUILD_TYPE, SLOWFEAT_COMPILER);
+    std::printf("blob format version: %u\n", static_cast<unsigned>(kBlobVersion));
+  });
+}
+
+}  // namespace app
+}  // namespace sf

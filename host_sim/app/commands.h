@@ -1,0 +1,29 @@
+// Subcommands of the `slowfeat` program. Each lives in its own cmd_<name>.cpp and registers
+// itself on the app; its callback does the work and throws std::runtime_error (or
+// sf::host::UsageError) with a message naming the flag, file or value at fault.
+// main() prints "slowfeat: error: <message>" and exits 1 (2 for usage errors).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace sf {
+namespace app {
+
+// A bad flag value or combination (exit status 2, like CLI11's own parse errors).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Where a command stores its process exit status when it is not plain success.
+struct ExitStatus {
+  int code = 0;
+};
+
+void add_info_command(CLI::App& app, ExitStatus& exit);
+void add_selftest_command(CLI::App& app, ExitStatus& exit);
+
+}  // namespace app
+}  // namespace sf

@@ -1,0 +1,27 @@
+// slowfeat: the experiment program (twin, network, features, transfer experiments).
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "slowfeat_version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"slowfeat: learn a skill, compress it into slow features, transfer them (host tools)"};
+  app.set_version_flag("--version", std::string("slowfeat ") + SLOWFEAT_VERSION);
+  app.require_subcommand(1);
+  sf::app::ExitStatus exit;
+  sf::app::add_info_command(app, exit);
+  sf::app::add_selftest_command(app, exit);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const sf::app::UsageError& e) {
+    std::fprintf(stderr, "slowfeat: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "slowfeat: error: %s\n", e.what());
+    return 1;
+  }
+  return exit.code;
+}

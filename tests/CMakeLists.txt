@@ -1,0 +1,32 @@
+include(GoogleTest)
+
+# Counting allocator for no-heap tests (see support/alloc_counter.h).
+add_library(slowfeat_alloc_counter STATIC support/alloc_counter.cpp)
+target_include_directories(slowfeat_alloc_counter PUBLIC support)
+target_link_options(slowfeat_alloc_counter INTERFACE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+
+# slowfeat_test(NAME SOURCES... LIBS ...): one GoogleTest executable, tests discovered at run time.
+function(slowfeat_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main slowfeat_warnings)
+  target_compile_definitions(${name} PRIVATE SLOWFEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+endfunction()
+
+slowfeat_test(core_test
+  SOURCES firmware_core/selftest_host_test.cpp firmware_core/core/blob_test.cpp
+          firmware_core/core/rng_test.cpp firmware_core/core/arena_test.cpp
+  LIBS firmware_core firmware_selftest)
+slowfeat_test(no_heap_test SOURCES firmware_core/no_heap_test.cpp LIBS firmware_core slowfeat_alloc_counter)
+slowfeat_test(npy_test SOURCES host_sim/npy_test.cpp LIBS host_io)
+
+# The command-line program: help, version and errors.
+add_test(NAME app.version COMMAND slowfeat --version)
+set_tests_properties(app.version PROPERTIES PASS_REGULAR_EXPRESSION "^slowfeat ${PROJECT_VERSION}")
+add_test(NAME app.help COMMAND slowfeat --help)
+set_tests_properties(app.help PROPERTIES PASS_REGULAR_EXPRESSION "selftest")
+add_test(NAME app.unknown_command_fails COMMAND slowfeat frobnicate)
+set_tests_properties(app.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME app.selftest COMMAND slowfeat selftest)
+set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")

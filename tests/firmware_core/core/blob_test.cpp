@@ -1,0 +1,80 @@
+// Host-only blob tests beyond the self-test suite: every truncation and every single-bit flip
+// of a real blob must be rejected (never accepted, never a crash under ASan).
+#include "slowfeat/core/blob.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "slowfeat/core/rng.h"
+
+namespace {
+
+std::vector<uint8_t> make_blob() {
+  std::vector<uint8_t> buf(4096);
+  float w[12];
+  for (int i = 0; i < 12; ++i) w[i] = 0.5f * static_cast<float>(i) - 2.0f;
+  const uint8_t frame[5] = {1, 2, 3, 4, 5};
+  sf::BlobWriter writer(sf::Span<uint8_t>(buf.data(), buf.size()), "model");
+  EXPECT_TRUE(writer.add("conv.weight", sf::TensorView<const float>(w, sf::Shape(3, 1, 2, 2))).is_ok());
+  EXPECT_TRUE(writer.add("frame", sf::Span<const uint8_t>(frame)).is_ok());
+  const sf::Result<size_t> n = writer.finish();
+  EXPECT_TRUE(n.is_ok());
+  buf.resize(n.value());
+  return buf;
+}
+
+TEST(Blob, RoundTripKeepsNamesShapesAndBytes) {
+  const std::vector<uint8_t> blob = make_blob();
+  const auto reader = sf::BlobReader::open(sf::Span<const uint8_t>(blob.data(), blob.size()), "model");
+  ASSERT_TRUE(reader.is_ok()) << reader.status().message();
+  const auto t = reader.value().find("conv.weight");
+  ASSERT_TRUE(t.is_ok());
+  EXPECT_EQ(t.value().shape, sf::Shape(3, 1, 2, 2));
+  EXPECT_EQ(t.value().dtype, sf::DType::kF32);
+  EXPECT_EQ(static_cast<size_t>(t.value().data - blob.data()) % 16, 0u);
+  float first;
+  std::memcpy(&first, t.value().data, 4);
+  EXPECT_EQ(first, -2.0f);
+}
+
+TEST(Blob, EveryTruncationIsRejected) {
+  const std::vector<uint8_t> blob = make_blob();
+  for (size_t n = 0; n < blob.size(); ++n) {
+    const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(blob.data(), n), nullptr);
+    ASSERT_FALSE(r.is_ok()) << "accepted a blob truncated to " << n << " bytes";
+    EXPECT_EQ(r.status().code(), sf::StatusCode::kTruncated) << n;
+  }
+}
+
+TEST(Blob, EveryBitFlipIsRejected) {
+  std::vector<uint8_t> blob = make_blob();
+  for (size_t i = 0; i < blob.size(); ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      blob[i] ^= static_cast<uint8_t>(1u << bit);
+      const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(blob.data(), blob.size()), nullptr);
+      EXPECT_FALSE(r.is_ok()) << "accepted a flip of bit " << bit << " of byte " << i;
+      blob[i] ^= static_cast<uint8_t>(1u << bit);
+    }
+  }
+  EXPECT_TRUE(sf::BlobReader::open(sf::Span<const uint8_t>(blob.data(), blob.size()), nullptr).is_ok());
+}
+
+TEST(Blob, RandomBytesNeverCrashTheReader) {
+  sf::Pcg32 rng(11u);
+  std::vector<uint8_t> junk(512);
+  for (int trial = 0; trial < 2000; ++trial) {
+    for (auto& b : junk) b = static_cast<uint8_t>(rng.next_u32());
+    if (trial % 2 == 0) std::memcpy(junk.data(), "SFBL\x01\x00\x20\x00", 8);  // get past the magic
+    const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(junk.data(), junk.size()), nullptr);
+    EXPECT_FALSE(r.is_ok());
+  }
+}
+
+TEST(Blob, StatusNamesAreReadable) {
+  EXPECT_STREQ(sf::status_code_name(sf::StatusCode::kCorrupt), "corrupt");
+  EXPECT_STREQ(sf::dtype_name(sf::DType::kF32), "float32");
+}
+
+}  // namespace

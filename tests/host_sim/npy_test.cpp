@@ -1,0 +1,85 @@
+#include "slowfeat/host/npy.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "slowfeat/host/files.h"
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "slowfeat_npy_" + name;
+}
+
+TEST(Npy, RoundTripFloatAndUint8) {
+  const float values[6] = {1, 2, 3, 4, 5, 6.5f};
+  const std::string p = temp_path("f.npy");
+  sf::host::write_npy<float>(p, {2, 3}, values);
+  const sf::host::NpyArray a = sf::host::read_npy(p);
+  EXPECT_EQ(a.descr, "<f4");
+  EXPECT_EQ(a.shape, (std::vector<size_t>{2, 3}));
+  EXPECT_EQ(a.data<float>("test")[5], 6.5f);
+  EXPECT_THROW(a.data<double>("test"), std::runtime_error);
+  EXPECT_EQ(a.to_double("test")[5], 6.5);
+
+  const uint8_t frames[4] = {0, 127, 200, 255};
+  const std::string q = temp_path("u.npy");
+  sf::host::write_npy<uint8_t>(q, {4}, frames);
+  EXPECT_EQ(sf::host::read_npy(q).data<uint8_t>("u")[3], 255);
+}
+
+TEST(Npy, HeaderIsWhatNumpyWrites) {
+  // numpy pads the header so the data is 64-byte aligned and ends it with '\n'.
+  const double v[1] = {3.0};
+  const std::string p = temp_path("d.npy");
+  sf::host::write_npy<double>(p, {1}, v);
+  const std::vector<uint8_t> bytes = sf::host::read_file(p);
+  ASSERT_EQ(bytes.size() % 64, 8u);
+  const std::string header(bytes.begin() + 10, bytes.end() - 8);
+  EXPECT_EQ(header.rfind("{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }", 0), 0u) << header;
+  EXPECT_EQ(header.back(), '\n');
+}
+
+TEST(Npy, BadFilesAreRejectedNamingTheFile) {
+  const std::string p = temp_path("bad.npy");
+  std::ofstream(p) << "not an array";
+  try {
+    sf::host::read_npy(p);
+    FAIL() << "accepted a non-npy file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(sf::host::read_npy(temp_path("missing.npy")), std::runtime_error);
+
+  // A truncated data section.
+  const float values[6] = {1, 2, 3, 4, 5, 6};
+  const std::string t = temp_path("trunc.npy");
+  sf::host::write_npy<float>(t, {6}, values);
+  std::vector<uint8_t> bytes = sf::host::read_file(t);
+  bytes.resize(bytes.size() - 3);
+  sf::host::write_file_atomic(t, bytes.data(), bytes.size());
+  EXPECT_THROW(sf::host::read_npy(t), std::runtime_error);
+
+  // Fortran order is refused rather than misread.
+  std::string header = "{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }";
+  header.append(128 - 10 - header.size() - 1, ' ');
+  header += '\n';
+  std::string file = std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(header.size()) + '\0' + header +
+                     std::string(24, '\0');
+  const std::string f = temp_path("fortran.npy");
+  std::ofstream(f, std::ios::binary) << file;
+  EXPECT_THROW(sf::host::read_npy(f), std::runtime_error);
+}
+
+TEST(Files, AtomicWriteLeavesNoTemporary) {
+  const std::string p = temp_path("atomic.txt");
+  sf::host::write_text_atomic(p, "hello");
+  EXPECT_EQ(sf::host::read_file(p).size(), 5u);
+  EXPECT_THROW(sf::host::write_text_atomic("/nonexistent-dir/x.txt", "x"), std::runtime_error);
+}
+
+}  // namespace
