@@ -46,7 +46,7 @@ su_files=$(find "$build_dir" -name '*.su' 2>/dev/null | head -n 5000)
 if [ -n "$su_files" ]; then
   # .su lines: "file:line:col:function<TAB>bytes<TAB>static|dynamic|bounded"
   # shellcheck disable=SC2086
-  frames=$(cat $su_files | awk -F'\t' '{ print $2 "\t" $3 "\t" $1 }' | sort -rn -k1,1 | uniq)
+  frames=$(cat $su_files | awk -F'\t' -v root="$here/" '{ sub(root, "", $1); print $2 "\t" $3 "\t" $1 }' | sort -rn -k1,1 | uniq)
   echo "$frames" | head -n 10 | awk -F'\t' '{ printf "%8d  %-8s %s\n", $1, $2, $3 }'
   worst_frame=$(echo "$frames" | head -n 1 | cut -f1)
   if echo "$frames" | grep -q $'\tdynamic'; then echo "note: some frames are dynamic (alloca/VLA)"; fi
