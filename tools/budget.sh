@@ -12,7 +12,7 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 budgets=""
 if [ "${1:-}" = "--check" ]; then budgets="${2:?--check needs a budgets file}"; shift 2; fi
 image="${1:-$here/build/cortex-m7/firmware_core/targets/mps2_an500/selftest.elf}"
-build_dir="${2:-$(dirname "$image")}"
+build_dir="${2:-$here/build/cortex-m7}"
 [ -f "$image" ] || { echo "budget.sh: no image at '$image' (build the cortex-m7 preset first)" >&2; exit 2; }
 [ -z "$budgets" ] || [ -f "$budgets" ] || { echo "budget.sh: no budgets file at '$budgets'" >&2; exit 2; }
 size_tool=arm-none-eabi-size
