@@ -16,3 +16,26 @@ add_executable(slowfeat
 )
 target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)
+
+# The planar UR10 twin: kinematics, Box2D world, libccd geometry, tasks, rasterizer, configs, env.
+add_library(host_sim STATIC
+  src/sim/ur10_kinematics.cpp
+  src/sim/task.cpp
+  src/sim/geometry.cpp
+  src/sim/config.cpp
+  src/sim/config_sampler.cpp
+  src/sim/world.cpp
+  src/sim/rasterizer.cpp
+  src/sim/env.cpp
+  src/io/png.cpp
+  src/io/episode_writer.cpp
+)
+target_include_directories(host_sim PUBLIC include)
+target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohmann_json::nlohmann_json
+                      PRIVATE ccd PNG::PNG slowfeat_warnings)
+target_link_libraries(slowfeat PRIVATE host_sim)
+target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
+
+# Environment throughput (not a test): physics / geometry / rendering split.
+add_executable(sim_bench bench/sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE host_sim benchmark::benchmark slowfeat_warnings)

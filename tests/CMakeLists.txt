@@ -30,3 +30,10 @@ add_test(NAME app.unknown_command_fails COMMAND slowfeat frobnicate)
 set_tests_properties(app.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.selftest COMMAND slowfeat selftest)
 set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+
+# host_sim: the planar UR10 twin.
+slowfeat_test(sim_test
+  SOURCES sim/ur10_kinematics_test.cpp sim/geometry_test.cpp sim/config_test.cpp
+          sim/env_test.cpp sim/rasterizer_test.cpp
+  LIBS host_sim)
+slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)

@@ -24,6 +24,8 @@ struct ExitStatus {
 
 void add_info_command(CLI::App& app, ExitStatus& exit);
 void add_selftest_command(CLI::App& app, ExitStatus& exit);
+void add_render_command(CLI::App& app, ExitStatus& exit);
+void add_rollout_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

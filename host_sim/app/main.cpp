@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   sf::app::ExitStatus exit;
   sf::app::add_info_command(app, exit);
   sf::app::add_selftest_command(app, exit);
+  sf::app::add_render_command(app, exit);
+  sf::app::add_rollout_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,68 @@
+// Config: the initial state of one episode (SPEC section 2), its validation and its JSON
+// form. A run directory stores the exact configurations it used as JSON; doubles are
+// written with round-trip precision, so a reloaded configuration replays bit for bit.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "slowfeat/sim/task.h"
+#include "slowfeat/sim/vec2.h"
+
+namespace sf {
+namespace sim {
+
+struct Config {
+  Task task = Task::kPrimary;
+  Vec2 tip_start;                // tip centre at reset (m)
+  Vec2 goal;                     // goal marker centre (m)
+  Vec2 obstacle_position;        // obstacle area centroid (m)
+  double obstacle_angle = 0.0;   // rotation of the obstacle about its centroid (rad, CCW)
+  std::array<Vec2, kNumDistractors> distractor_position{};  // centres (m)
+  // Displacement per step (m/step), |v| = kDistractorStep for sampled configurations.
+  std::array<Vec2, kNumDistractors> distractor_velocity{};
+  uint64_t distractor_colour_seed = 0;  // seeds the per-step distractor colours
+};
+
+bool operator==(const Config& a, const Config& b);
+inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
+
+// Clearances the sampler and the validator demand (metres).
+struct ConfigLimits {
+  // Minimum gap between the obstacle and every table edge: keeps a corridor wider than the
+  // tip's Box2D disc plus the polygon skins on both sides (2 * (0.038 + 0.01) = 0.096 m), so
+  // the free space stays connected.
+  static constexpr double kObstacleEdgeGap = 0.10;
+  // Minimum gap between the start tip disc and the obstacle (more than the tip's collision
+  // margin plus Box2D's 1 cm skin, so the tip does not start in contact).
+  static constexpr double kTipObstacleGap = 0.02;
+  // Goal centre at least this far inside the table edges and from the obstacle, so that the
+  // tip (which keeps Box2D's ~1 cm skin from walls and obstacle) can reach within 5 cm.
+  static constexpr double kGoalEdgeMargin = 0.045;
+  static constexpr double kMinStartGoalDistance = 0.30;
+  static constexpr double kMaxDistractorStep = 0.05;
+};
+
+// Throws std::invalid_argument naming the field ("config.goal", "config.distractor[1]...")
+// when the configuration breaks a constraint of SPEC section 2: something outside the
+// table, overlapping objects at start, start-goal distance below 30 cm, bad numbers.
+// `what` prefixes the message (e.g. "configs.json: configs[3]").
+void validate_config(const Config& config, const std::string& what = "config");
+
+// JSON text of one configuration / of a configuration file:
+// {"format": "slowfeat.sim.configs", "version": 1, "task": "...", "configs": [...]}.
+std::string config_to_json(const Config& config);
+std::string configs_to_json(Task task, const std::vector<Config>& configs);
+
+// Parses and validates; throws std::invalid_argument naming `what` and the field.
+Config config_from_json(const std::string& text, const std::string& what);
+std::vector<Config> configs_from_json(const std::string& text, const std::string& what, Task* task);
+
+// File forms (atomic write; errors name the path).
+void save_configs(const std::string& path, Task task, const std::vector<Config>& configs);
+std::vector<Config> load_configs(const std::string& path, Task* task);
+
+}  // namespace sim
+}  // namespace sf
