@@ -37,3 +37,22 @@ slowfeat_test(sim_test
           sim/env_test.cpp sim/rasterizer_test.cpp
   LIBS host_sim)
 slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
+add_test(NAME app.render_writes_frames
+  COMMAND slowfeat render --task secondary --config-seed 4 --steps 20 --every 5 --out ${CMAKE_CURRENT_BINARY_DIR}/app_render)
+set_tests_properties(app.render_writes_frames PROPERTIES PASS_REGULAR_EXPRESSION "render: secondary, 20 steps.*episode.png")
+add_test(NAME app.rollout_replays_actions
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout)
+set_tests_properties(app.rollout_replays_actions PROPERTIES PASS_REGULAR_EXPRESSION "rollout: 1 episodes, 39 frames")
+add_test(NAME app.rollout_rejects_bad_action
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions_bad.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_bad_action PROPERTIES PASS_REGULAR_EXPRESSION "entry \\[0, 5\\] = 9")
+add_test(NAME app.rollout_rejects_unknown_task
+  COMMAND slowfeat rollout --task tertiary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "--task: unknown task 'tertiary'")
+add_test(NAME app.rollout_rejects_task_mismatch
+  COMMAND slowfeat rollout --task secondary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_task_mismatch PROPERTIES WILL_FAIL TRUE)

@@ -1,6 +1,7 @@
 // `slowfeat render`: sample frames and an episode strip for a task and configuration, with a
 // random, toward-goal or no-op policy, so a person can look at what the agent sees.
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,12 @@ int toward_goal(const sim::Info& info) {
 }
 
 void run(const RenderOptions& o) {
-  const sim::Task task = sim::parse_task(o.task, "--task");
+  sim::Task task;
+  try {
+    task = sim::parse_task(o.task, "--task");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   if (o.policy != "random" && o.policy != "toward-goal" && o.policy != "noop") {
     throw UsageError("--policy: unknown policy '" + o.policy + "' (random, toward-goal, noop)");
   }

@@ -14,6 +14,7 @@
 //   joints.npy (F, 6) float64 (rad).
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -69,7 +70,12 @@ struct Record {
 };
 
 void run(const RolloutOptions& o) {
-  const sim::Task task = sim::parse_task(o.task, "--task");
+  sim::Task task;
+  try {
+    task = sim::parse_task(o.task, "--task");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   sim::Task file_task;
   const std::vector<sim::Config> configs = sim::load_configs(o.configs, &file_task);
   if (file_task != task) {

@@ -1,5 +1,6 @@
 // Environment throughput (benchmark, not a test): full env steps (physics + IK + geometry +
 // rendering) and the split into its parts, on states from a random-action episode.
+// Argument task: 0 = primary, 1 = secondary.
 //   build/host/host_sim/sim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -38,7 +39,7 @@ void BM_EnvStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_EnvStep)->Arg(0)->Arg(1)->ArgName("secondary");
+BENCHMARK(BM_EnvStep)->Arg(0)->Arg(1)->ArgName("task");
 
 // Physics alone: World::step (Box2D) with random actions.
 void BM_Physics(benchmark::State& state) {
@@ -59,7 +60,7 @@ void BM_Physics(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_Physics)->Arg(0)->Arg(1)->ArgName("secondary");
+BENCHMARK(BM_Physics)->Arg(0)->Arg(1)->ArgName("task");
 
 // Tip states of a random episode, for the per-part benchmarks.
 struct Trace {
@@ -101,7 +102,7 @@ void BM_Geometry(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_Geometry)->Arg(0)->Arg(1)->ArgName("secondary");
+BENCHMARK(BM_Geometry)->Arg(0)->Arg(1)->ArgName("task");
 
 // Inverse kinematics of one tip position.
 void BM_InverseKinematics(benchmark::State& state) {
@@ -127,7 +128,7 @@ void BM_Render(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_Render)->Arg(0)->Arg(1)->ArgName("secondary");
+BENCHMARK(BM_Render)->Arg(0)->Arg(1)->ArgName("task");
 
 }  // namespace
 

@@ -8,8 +8,7 @@
 // Box2D polygons carry a skin of b2_polygonRadius (1 cm), and its continuous collision stops
 // a moving body only when it comes within totalRadius - 3 * b2_linearSlop (1.5 cm) of a
 // polygon's core (within a tolerance of 1.25 mm): a fast disc may end a step up to 6.25 mm
-// inside the true geometry before the
-// position solver pushes it back. Walls and obstacle are created with their true geometry
+// inside the true geometry before the position solver pushes it back. Walls and obstacle are created with their true geometry
 // and the tip's collision disc is kTipCollisionMargin (8 mm) larger than the drawn tip, so
 // the true tip disc always stays outside the true geometry (by >= 1.75 mm; it rests about
 // 1.3 cm away from it). libccd checks against the true geometry hold with that margin.
