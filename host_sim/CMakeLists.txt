@@ -28,6 +28,7 @@ add_library(host_sim STATIC
   src/sim/rasterizer.cpp
   src/sim/env.cpp
   src/io/png.cpp
+  src/io/gif.cpp
   src/io/episode_writer.cpp
 )
 target_include_directories(host_sim PUBLIC include)

@@ -1,5 +1,6 @@
-// `slowfeat render`: sample frames and an episode strip for a task and configuration, with a
-// random, toward-goal or no-op policy, so a person can look at what the agent sees.
+// `slowfeat render`: sample frames, an episode strip (PNG) and an animation (GIF) for a task
+// and configuration, with a random, toward-goal or no-op policy, so a person can look at
+// what the agent sees.
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -104,8 +105,9 @@ void run(const RenderOptions& o) {
                       host::upscale(first.data(), sim::kFrameSize, sim::kFrameSize, o.scale));
   host::write_png_rgb(o.out + "/frame_last.png", env.frame().data(), sim::kFrameSize, sim::kFrameSize);
   sim::write_episode_strip(o.out + "/episode.png", frames, o.columns, o.scale);
+  sim::write_episode_gif(o.out + "/episode.gif", frames, o.scale, 10 * o.every);
   std::printf("render: %s, %d steps, return %.4f, %s; path_blocked at start %s; wrote %s/{config.json,"
-              "frame_first.png,frame_last.png,episode.png}\n",
+              "frame_first.png,frame_last.png,episode.png,episode.gif}\n",
               sim::task_name(task), steps, ret,
               terminated ? "goal reached" : (truncated ? "truncated at 200" : "stopped"),
               sim::start_path_blocked(config) ? "yes" : "no", o.out.c_str());

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "slowfeat/host/gif.h"
+
 namespace sf {
 namespace sim {
 
@@ -39,6 +41,25 @@ host::RgbImage tile_frames(const std::vector<Frame>& frames, int columns, int sc
 void write_episode_strip(const std::string& path, const std::vector<Frame>& frames, int columns,
                          int scale) {
   host::write_png_rgb(path, tile_frames(frames, columns, scale));
+}
+
+void write_episode_gif(const std::string& path, const std::vector<Frame>& frames, int scale,
+                       int delay_centiseconds) {
+  if (frames.empty()) throw std::invalid_argument("write_episode_gif: no frames");
+  if (scale < 1) throw std::invalid_argument("write_episode_gif: scale must be >= 1");
+  std::vector<host::RgbImage> big;
+  big.reserve(frames.size());
+  std::vector<const uint8_t*> pointers;
+  for (const Frame& f : frames) {
+    big.push_back(host::upscale(f.data(), kFrameSize, kFrameSize, scale));
+    pointers.push_back(big.back().pixels.data());
+  }
+  std::vector<std::array<uint8_t, 3>> exact;
+  for (Rgb c : {colours::kFloor, colours::kTable, colours::kObstacle, colours::kGoal,
+                colours::kArm, colours::kTip}) {
+    exact.push_back({c.r, c.g, c.b});
+  }
+  host::write_gif_rgb(path, pointers, kFrameSize * scale, kFrameSize * scale, delay_centiseconds, exact);
 }
 
 }  // namespace sim

@@ -1,6 +1,7 @@
-// Episode strips: an episode's frames tiled into one PNG (row-major, `columns` per row,
-// each frame enlarged `scale` times, 2-pixel dark separators) so a person can look at what
-// the agent saw. Frames are collected in memory and written atomically at the end.
+// Episode pictures so a person can look at what the agent saw: a strip (the frames tiled
+// into one PNG, row-major, `columns` per row, each enlarged `scale` times, 2-pixel dark
+// separators) or a looping animated GIF. Frames are collected in memory and written
+// atomically at the end.
 #pragma once
 
 #include <string>
@@ -15,6 +16,10 @@ namespace sim {
 host::RgbImage tile_frames(const std::vector<Frame>& frames, int columns, int scale);
 void write_episode_strip(const std::string& path, const std::vector<Frame>& frames, int columns,
                          int scale);
+// The scene's palette colours are exact in the GIF; blended edges and distractor colours
+// are quantised to a 6x6x6 cube. delay in 1/100 s per frame.
+void write_episode_gif(const std::string& path, const std::vector<Frame>& frames, int scale,
+                       int delay_centiseconds);
 
 }  // namespace sim
 }  // namespace sf
