@@ -192,6 +192,18 @@ TEST(Env, SameConfigAndSeedGiveTheSameFrameHashSequence) {
   EXPECT_NE(a[0], other[0]);
 }
 
+TEST(Env, FrameHashSequenceIsTheSameOnEveryRun) {
+  // The CRC of a whole 200-step episode's frame/reward hashes, recorded once: any change in
+  // the physics, the sampler, the colours or the rasterizer shows up here (update the
+  // constant only for a deliberate change, after looking at the golden frames).
+  sf::Pcg32 rng(23);
+  const Config c = sample_configs(Task::kPrimary, 2, rng)[1];
+  const std::vector<uint32_t> h = frame_hashes(c, 11, 200);
+  const uint32_t crc = sf::crc32(h.data(), h.size() * sizeof(uint32_t));
+  EXPECT_EQ(h.size(), 201u);
+  EXPECT_EQ(crc, 0x7e9a1c77u) << std::hex << "0x" << crc;
+}
+
 TEST(Env, InfoCarriesJointAnglesOfTheTip) {
   Env env;
   const ResetResult r = env.reset(corridor_config(), 0);
