@@ -4,6 +4,7 @@
 //   build/host/host_sim/sim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <vector>
 
 #include "slowfeat/sim/config_sampler.h"
@@ -45,15 +46,15 @@ BENCHMARK(BM_EnvStep)->Arg(0)->Arg(1)->ArgName("task");
 void BM_Physics(benchmark::State& state) {
   const Task task = state.range(0) == 0 ? Task::kPrimary : Task::kSecondary;
   const std::vector<Config> configs = bench_configs(task);
-  World world(configs[0]);
+  auto world = std::make_unique<World>(configs[0]);
   sf::Pcg32 rng(1);
   int n = 0;
+  size_t episode = 0;
   for (auto _ : state) {
-    world.step(static_cast<int>(rng.below(kNumActions)));
+    world->step(static_cast<int>(rng.below(kNumActions)));
     if (++n == kMaxSteps) {  // keep the tip in typical places: restart like an episode
       state.PauseTiming();
-      world.~World();
-      new (&world) World(configs[static_cast<size_t>(n / kMaxSteps) % configs.size()]);
+      world = std::make_unique<World>(configs[++episode % configs.size()]);
       n = 0;
       state.ResumeTiming();
     }

@@ -21,6 +21,10 @@ TEST(SimNoAlloc, EnvStepDoesNotAllocate) {
     while (!env.done()) env.step(static_cast<int>(actions.below(kNumActions)));
     EXPECT_EQ(scope.allocations(), 0u);
   }
+  // Positive control: a reset builds a new Box2D world, which the counter must see.
+  sf::test::AllocationScope reset_scope;
+  env.reset(configs[0], 2);
+  EXPECT_GT(reset_scope.allocations(), 0u);
 }
 
 }  // namespace
