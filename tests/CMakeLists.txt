@@ -56,3 +56,13 @@ add_test(NAME app.rollout_rejects_task_mismatch
   COMMAND slowfeat rollout --task secondary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
           --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
 set_tests_properties(app.rollout_rejects_task_mismatch PROPERTIES WILL_FAIL TRUE)
+# The twin checked from outside: replay two episodes (goal reached; truncated at 200) and let
+# an independent numpy script recompute rewards, flags, distances and FK of the joint angles.
+add_test(NAME app.rollout_two_episodes
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_configs_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions_2x200.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout2)
+set_tests_properties(app.rollout_two_episodes PROPERTIES FIXTURES_SETUP sim_rollout2
+  PASS_REGULAR_EXPRESSION "rollout: 2 episodes, 230 frames")
+add_test(NAME sim.rollout_checked_by_numpy
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/sim/check_rollout.py ${CMAKE_CURRENT_BINARY_DIR}/app_rollout2 --task primary)
+set_tests_properties(sim.rollout_checked_by_numpy PROPERTIES FIXTURES_REQUIRED sim_rollout2)
