@@ -30,3 +30,39 @@ add_test(NAME app.unknown_command_fails COMMAND slowfeat frobnicate)
 set_tests_properties(app.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.selftest COMMAND slowfeat selftest)
 set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+
+# host_sim: the planar UR10 twin.
+slowfeat_test(sim_test
+  SOURCES sim/ur10_kinematics_test.cpp sim/geometry_test.cpp sim/config_test.cpp
+          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp
+  LIBS host_sim)
+slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
+add_test(NAME app.render_writes_frames
+  COMMAND slowfeat render --task secondary --config-seed 4 --steps 20 --every 5 --out ${CMAKE_CURRENT_BINARY_DIR}/app_render)
+set_tests_properties(app.render_writes_frames PROPERTIES PASS_REGULAR_EXPRESSION "render: secondary, 20 steps.*episode.png")
+add_test(NAME app.rollout_replays_actions
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout)
+set_tests_properties(app.rollout_replays_actions PROPERTIES PASS_REGULAR_EXPRESSION "rollout: 1 episodes, 39 frames")
+add_test(NAME app.rollout_rejects_bad_action
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions_bad.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_bad_action PROPERTIES PASS_REGULAR_EXPRESSION "entry \\[0, 5\\] = 9")
+add_test(NAME app.rollout_rejects_unknown_task
+  COMMAND slowfeat rollout --task tertiary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "--task: unknown task 'tertiary'")
+add_test(NAME app.rollout_rejects_task_mismatch
+  COMMAND slowfeat rollout --task secondary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout_bad)
+set_tests_properties(app.rollout_rejects_task_mismatch PROPERTIES WILL_FAIL TRUE)
+# The twin checked from outside: replay two episodes (goal reached; truncated at 200) and let
+# an independent numpy script recompute rewards, flags, distances and FK of the joint angles.
+add_test(NAME app.rollout_two_episodes
+  COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_configs_primary.json
+          --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions_2x200.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout2)
+set_tests_properties(app.rollout_two_episodes PROPERTIES FIXTURES_SETUP sim_rollout2
+  PASS_REGULAR_EXPRESSION "rollout: 2 episodes, 230 frames")
+add_test(NAME sim.rollout_checked_by_numpy
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/sim/check_rollout.py ${CMAKE_CURRENT_BINARY_DIR}/app_rollout2 --task primary)
+set_tests_properties(sim.rollout_checked_by_numpy PROPERTIES FIXTURES_REQUIRED sim_rollout2)
