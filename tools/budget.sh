@@ -42,14 +42,16 @@ echo "-- largest symbols --"
 
 echo "-- worst stack frames (-fstack-usage) --"
 worst_frame=0
-su_files=$(find "$build_dir" -name '*.su' 2>/dev/null | head -n 5000)
+su_files=$(find "$build_dir" -name '*.su' 2>/dev/null)
 if [ -n "$su_files" ]; then
   # .su lines: "file:line:col:function<TAB>bytes<TAB>static|dynamic|bounded"
   # shellcheck disable=SC2086
   frames=$(cat $su_files | awk -F'\t' -v root="$here/" '{ sub(root, "", $1); print $2 "\t" $3 "\t" $1 }' | sort -rn -k1,1 | uniq)
-  echo "$frames" | head -n 10 | awk -F'\t' '{ printf "%8d  %-8s %s\n", $1, $2, $3 }'
-  worst_frame=$(echo "$frames" | head -n 1 | cut -f1)
-  if echo "$frames" | grep -q $'\tdynamic'; then echo "note: some frames are dynamic (alloca/VLA)"; fi
+  # Here-strings, not pipes from echo: under pipefail, head/grep -q closing early would kill
+  # echo with SIGPIPE and fail the check at random.
+  head -n 10 <<<"$frames" | awk -F'\t' '{ printf "%8d  %-8s %s\n", $1, $2, $3 }'
+  worst_frame=$(head -n 1 <<<"$frames" | cut -f1)
+  if grep -q $'\tdynamic' <<<"$frames"; then echo "note: some frames are dynamic (alloca/VLA)"; fi
 else
   echo "(no .su files under $build_dir)"
 fi
