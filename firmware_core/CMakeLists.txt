@@ -8,6 +8,10 @@ add_library(firmware_core STATIC
   src/core/fpu.cpp
   src/core/rng.cpp
   src/core/status.cpp
+  src/features/batch.cpp
+  src/features/incsfa.cpp
+  src/features/moments.cpp
+  src/features/projection.cpp
 )
 target_include_directories(firmware_core PUBLIC include)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)

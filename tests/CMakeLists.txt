@@ -30,3 +30,9 @@ add_test(NAME app.unknown_command_fails COMMAND slowfeat frobnicate)
 set_tests_properties(app.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.selftest COMMAND slowfeat selftest)
 set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+
+# Features: PCA, SFA, IncSFA, projections (golden data under tests/data/features).
+slowfeat_test(features_test
+  SOURCES features/batch_test.cpp features/incsfa_test.cpp features/projection_test.cpp
+  LIBS firmware_core host_io)
+slowfeat_test(features_no_heap_test SOURCES features/no_heap_test.cpp LIBS firmware_core slowfeat_alloc_counter)

@@ -1,0 +1,102 @@
+// IncSFA: incremental slow feature analysis (Kompella, Luciw & Schmidhuber 2012, "Incremental
+// Slow Feature Analysis: Adaptive Low-Complexity Slow Feature Updating from High-Dimensional
+// Input Streams", Neural Computation 24(11)). One update per sample, fixed memory, no heap:
+//
+//  1. amnesic mean            xbar <- w1 xbar + w2 x;   u = x - xbar
+//  2. CCIPCA (Weng et al. 2003) with amnesic averaging, K = whitening_dim components:
+//        v_j <- w1 v_j + w2 (r . v_j / |v_j|) r,   r <- r - (r . v_j/|v_j|) v_j/|v_j|
+//     with r = u for j = 1; lambda_j = |v_j|. Whitened signal z_j = (u . v_j/|v_j|) / sqrt(lambda_j).
+//  3. derivative zdot = z[t] - z[t-1] (none across end_trajectory()).
+//  4. minor-component analysis (Peng & Yi 2006) with sequential addition, k = output_dim:
+//        w_j <- (1.5 - eta_j) w_j - eta_j C_j w_j,   w_j <- w_j / |w_j|,
+//        C_j = zdot zdot^T + gamma sum_{i<j} w_i w_i^T,   eta_j = eta / (1 + 1.2 j)
+//     evaluated as zdot (zdot . w_j) + gamma sum_i w_i (w_i . w_j): no K x K matrix is built.
+//  Slow features: y = W diag(lambda^-1/2) V^T (x - xbar), slowest first; delta_j is an
+//  amnesic average of (w_j . zdot)^2.
+//
+// Amnesic weights (as in MDP's CCIPCANode): for the n-th sample, w1 = (n - 1 - l)/n,
+// w2 = (1 + l)/n with l = 0 for n < n1, c (n - n1)/(n2 - n1) for n1 <= n < n2, and
+// c + (n - n2)/m beyond: the estimate forgets old data at a rate that keeps growing, so it can
+// follow a change in the input statistics.
+//
+// gamma must exceed the largest eigenvalue of the whitened-derivative covariance, or the
+// sequential addition does not push found components out of the minor subspace. For whitened
+// z, E[zdot zdot^T] = 2 I - (R + R^T) with R the lag-1 autocorrelation, whose eigenvalues
+// are at most 4; the default 5 leaves a margin for whitening error early on. (MDP's MCANode
+// default gamma = 1 is smaller than that bound.)
+//
+// Cost per sample: about 6 D K + 4 K k^2 flops (the deflation sum dominates for large k).
+// Memory: arena_bytes(params) (floats: D*K + k*K + 3 D + 5 K + 3 k, plus alignment).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "slowfeat/core/arena.h"
+#include "slowfeat/core/rng.h"
+#include "slowfeat/core/status.h"
+#include "slowfeat/features/projection.h"
+
+namespace sf {
+namespace features {
+
+struct IncSfaParams {
+  uint32_t input_dim = 0;      // D
+  uint32_t whitening_dim = 0;  // K, CCIPCA components (k <= K <= D); 0 means min(D, 2 k)
+  uint32_t output_dim = 0;     // k
+  float amnesic_n1 = 20.0f;    // amnesic averaging (n1, n2, m, c): MDP's defaults
+  float amnesic_n2 = 200.0f;
+  float amnesic_m = 2000.0f;
+  float amnesic_c = 3.0f;
+  float mca_eta = 0.05f;       // MCA learning rate (component j uses eta / (1 + 1.2 j))
+  float gamma = 5.0f;          // sequential-addition constant, > max eig of E[zdot zdot^T]
+  float init_scale = 0.1f;     // initial CCIPCA and MCA vectors: N(0, init_scale^2) entries
+};
+
+class IncSfa {
+ public:
+  static size_t arena_bytes(const IncSfaParams& params);
+  // Carves all state from `arena` and draws the initial vectors from `rng`.
+  Status init(const IncSfaParams& params, Arena& arena, Pcg32& rng);
+
+  // One sample (D floats). NaN/Inf returns kNumerical and changes nothing.
+  Status update(const float* x);
+  // The next sample starts a new trajectory (no derivative across the boundary).
+  void end_trajectory() { has_prev_ = false; }
+
+  // Current slow features y[k] of x; uses internal scratch (not thread-safe), no heap.
+  void features(const float* x, float* y);
+  // Writes the current linear map (mean, k x D matrix, delta estimates) into `out`, which
+  // must have D and k of this object.
+  Status export_projection(Projection& out) const;
+
+  const IncSfaParams& params() const { return p_; }
+  uint64_t samples() const { return n_; }
+  uint64_t derivative_updates() const { return nd_; }
+  const float* pca_eigenvalues() const { return lambda_; }  // K CCIPCA eigenvalue estimates
+  const float* deltas() const { return delta_; }             // k running slowness estimates
+
+ private:
+  void amnesic(double n, float* w_old, float* w_new) const;
+
+  IncSfaParams p_{};
+  uint64_t n_ = 0;
+  uint64_t nd_ = 0;
+  bool has_prev_ = false;
+  float* mean_ = nullptr;   // [D]
+  float* u_ = nullptr;      // [D] centred sample
+  float* r_ = nullptr;      // [D] CCIPCA residual
+  float* v_ = nullptr;      // [K x D] unnormalised CCIPCA vectors (rows)
+  float* vsq_ = nullptr;    // [K] |v_j|^2
+  float* lambda_ = nullptr; // [K] |v_j|
+  float* z_ = nullptr;      // [K] whitened sample
+  float* zprev_ = nullptr;  // [K]
+  float* zdot_ = nullptr;   // [K]
+  float* w_ = nullptr;      // [k x K] MCA vectors (rows, unit norm)
+  float* g_ = nullptr;      // [k] scratch dot products
+  float* delta_ = nullptr;  // [k]
+  float* y_ = nullptr;      // [k] scratch
+};
+
+}  // namespace features
+}  // namespace sf

@@ -1,0 +1,29 @@
+// Host instantiation of the exact solvers: dynamic Eigen matrices, allocated at solve time.
+#include "slowfeat/features/batch.h"
+
+namespace sf {
+namespace features {
+
+Status fit_pca(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report) {
+  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
+  const Eigen::Index d = m.dim();
+  Eigen::MatrixXd c(d, d);
+  SF_RETURN_IF_ERROR(m.covariance(Span<double>(c.data(), static_cast<size_t>(d * d))));
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d);
+  return detail::pca_solve<Eigen::MatrixXd, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>, Eigen::MatrixXd>(
+      m, opt, c, es, out, report);
+}
+
+Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report) {
+  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
+  const Eigen::Index d = m.dim();
+  Eigen::MatrixXd c(d, d), cd(d, d), s, white;
+  SF_RETURN_IF_ERROR(m.covariance(Span<double>(c.data(), static_cast<size_t>(d * d))));
+  SF_RETURN_IF_ERROR(m.derivative_moment(Span<double>(cd.data(), static_cast<size_t>(d * d))));
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(d), es2(d);
+  return detail::sfa_solve<Eigen::MatrixXd, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>, Eigen::MatrixXd,
+                           Eigen::MatrixXd>(m, opt, c, cd, es, es2, s, white, out, report);
+}
+
+}  // namespace features
+}  // namespace sf

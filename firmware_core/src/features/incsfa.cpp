@@ -1,0 +1,210 @@
+// IncSFA update (see incsfa.h for the equations and their sources).
+#include "slowfeat/features/incsfa.h"
+
+#include <cmath>
+#include <cstring>
+
+#include <Eigen/Core>
+
+namespace sf {
+namespace features {
+
+namespace {
+
+using VecMap = Eigen::Map<Eigen::VectorXf>;
+using CVecMap = Eigen::Map<const Eigen::VectorXf>;
+using RowMatMap = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+constexpr float kTiny = 1e-30f;
+
+IncSfaParams resolved(const IncSfaParams& p) {
+  IncSfaParams q = p;
+  if (q.whitening_dim == 0) q.whitening_dim = q.input_dim < 2 * q.output_dim ? q.input_dim : 2 * q.output_dim;
+  return q;
+}
+
+}  // namespace
+
+size_t IncSfa::arena_bytes(const IncSfaParams& params) {
+  const IncSfaParams p = resolved(params);
+  const size_t d = p.input_dim, kw = p.whitening_dim, k = p.output_dim;
+  return 3 * Arena::worst_case_bytes(d * sizeof(float)) + Arena::worst_case_bytes(kw * d * sizeof(float)) +
+         5 * Arena::worst_case_bytes(kw * sizeof(float)) + Arena::worst_case_bytes(k * kw * sizeof(float)) +
+         3 * Arena::worst_case_bytes(k * sizeof(float));
+}
+
+Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
+  const IncSfaParams p = resolved(params);
+  if (p.input_dim == 0 || p.output_dim == 0 || p.output_dim > p.whitening_dim || p.whitening_dim > p.input_dim)
+    return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < k <= whitening_dim <= D");
+  if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0))
+    return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0");
+  if (!(p.amnesic_n1 >= 1 && p.amnesic_n2 > p.amnesic_n1 && p.amnesic_m > 0 && p.amnesic_c >= 0 &&
+        p.amnesic_c < p.amnesic_n1 - 1))
+    return Status(StatusCode::kInvalidArgument, "incsfa: need 1 <= n1 < n2, m > 0, 0 <= c < n1 - 1");
+  const uint32_t d = p.input_dim, kw = p.whitening_dim, k = p.output_dim;
+  float* blocks[14];
+  const size_t sizes[14] = {d, d, d, static_cast<size_t>(kw) * d, kw, kw, kw, kw, kw, static_cast<size_t>(k) * kw, k, k, k, 1};
+  for (int i = 0; i < 13; ++i) {
+    Span<float> s = arena.allocate_array<float>(sizes[i]);
+    if (s.empty()) return Status(StatusCode::kOutOfMemory, "incsfa: arena too small");
+    blocks[i] = s.data();
+  }
+  mean_ = blocks[0];
+  u_ = blocks[1];
+  r_ = blocks[2];
+  v_ = blocks[3];
+  vsq_ = blocks[4];
+  lambda_ = blocks[5];
+  z_ = blocks[6];
+  zprev_ = blocks[7];
+  zdot_ = blocks[8];
+  w_ = blocks[9];
+  g_ = blocks[10];
+  delta_ = blocks[11];
+  y_ = blocks[12];
+  p_ = p;
+  n_ = 0;
+  nd_ = 0;
+  has_prev_ = false;
+  std::memset(mean_, 0, d * sizeof(float));
+  for (uint32_t j = 0; j < kw; ++j) {
+    float* v = v_ + static_cast<size_t>(j) * d;
+    double sq = 0;
+    for (uint32_t i = 0; i < d; ++i) {
+      v[i] = p.init_scale * rng.normal();
+      sq += static_cast<double>(v[i]) * v[i];
+    }
+    vsq_[j] = static_cast<float>(sq);
+    lambda_[j] = std::sqrt(vsq_[j]);
+    zprev_[j] = 0;
+  }
+  for (uint32_t j = 0; j < k; ++j) {
+    VecMap w(w_ + static_cast<size_t>(j) * kw, kw);
+    for (uint32_t i = 0; i < kw; ++i) w[i] = p.init_scale * rng.normal();
+    w /= w.norm();
+    delta_[j] = 0;
+  }
+  return Status::ok();
+}
+
+void IncSfa::amnesic(double i, float* w_old, float* w_new) const {
+  double l = 0;
+  if (i < p_.amnesic_n1) {
+    l = 0;
+  } else if (i < p_.amnesic_n2) {
+    l = p_.amnesic_c * (i - p_.amnesic_n1) / (p_.amnesic_n2 - p_.amnesic_n1);
+  } else {
+    l = p_.amnesic_c + (i - p_.amnesic_n2) / p_.amnesic_m;
+  }
+  *w_old = static_cast<float>((i - 1.0 - l) / i);
+  *w_new = static_cast<float>((1.0 + l) / i);
+}
+
+Status IncSfa::update(const float* x) {
+  if (mean_ == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: not initialised");
+  const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
+  for (uint32_t i = 0; i < d; ++i)
+    if (!std::isfinite(x[i])) return Status(StatusCode::kNumerical, "incsfa: NaN or Inf in sample");
+  ++n_;
+  const double n = static_cast<double>(n_);
+  // 1. Amnesic mean (weights of the n-th sample: the first sample is the mean).
+  float m1, m2;
+  amnesic(n, &m1, &m2);
+  CVecMap xv(x, d);
+  VecMap mean(mean_, d), u(u_, d), r(r_, d);
+  mean = m1 * mean + m2 * xv;
+  u = xv - mean;
+  r = u;
+  // 2. CCIPCA; MDP's CCIPCANode uses the weights of sample n + 1 (never zero for the old
+  //    estimate). Dot products with u and r are carried as scalars to save passes.
+  float w1, w2;
+  amnesic(n + 1.0, &w1, &w2);
+  float rr = r.squaredNorm();
+  float ur = rr;
+  for (uint32_t j = 0; j < kw; ++j) {
+    VecMap v(v_ + static_cast<size_t>(j) * d, d);
+    const float rv = r.dot(v);
+    const float uv = u.dot(v);
+    const float a = w2 * rv / std::sqrt(vsq_[j] > kTiny ? vsq_[j] : kTiny);
+    v = w1 * v + a * r;
+    float vsq = v.squaredNorm();
+    if (!(vsq > kTiny)) {  // degenerate (zero residual twice): restart the vector from r
+      v = r;
+      vsq = rr > kTiny ? rr : kTiny;
+    }
+    vsq_[j] = vsq;
+    const float lam = std::sqrt(vsq);
+    lambda_[j] = lam;
+    const float uv_new = w1 * uv + a * ur;
+    const float rv_new = w1 * rv + a * rr;
+    z_[j] = uv_new / (lam * std::sqrt(lam));  // (u . v/|v|) / sqrt(lambda)
+    // Deflate: r <- r - (r . vn) vn; keep |r|^2 and u . r consistent.
+    const float c = rv_new / vsq;
+    r -= c * v;
+    rr = r.squaredNorm();
+    ur = u.dot(r);
+  }
+  // 3./4. Derivative and MCA with sequential addition.
+  if (has_prev_) {
+    ++nd_;
+    VecMap zdot(zdot_, kw);
+    zdot = CVecMap(z_, kw) - CVecMap(zprev_, kw);
+    float dw1, dw2;
+    amnesic(static_cast<double>(nd_), &dw1, &dw2);
+    for (uint32_t j = 0; j < k; ++j) {
+      VecMap w(w_ + static_cast<size_t>(j) * kw, kw);
+      const float eta = p_.mca_eta / (1.0f + 1.2f * static_cast<float>(j));
+      const float s = zdot.dot(w);
+      delta_[j] = dw1 * delta_[j] + dw2 * s * s;
+      if (j > 0) {
+        RowMatMap prev(w_, j, kw);
+        VecMap g(g_, j);
+        g.noalias() = prev * w;
+        w = (1.5f - eta) * w - (eta * s) * zdot;
+        w.noalias() -= (eta * p_.gamma) * (prev.transpose() * g);
+      } else {
+        w = (1.5f - eta) * w - (eta * s) * zdot;
+      }
+      const float norm = w.norm();
+      if (norm > kTiny) w /= norm;
+    }
+  }
+  std::memcpy(zprev_, z_, kw * sizeof(float));
+  has_prev_ = true;
+  return Status::ok();
+}
+
+void IncSfa::features(const float* x, float* y) {
+  const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
+  VecMap u(u_, d);
+  u = CVecMap(x, d) - CVecMap(mean_, d);
+  for (uint32_t j = 0; j < kw; ++j) {
+    CVecMap v(v_ + static_cast<size_t>(j) * d, d);
+    zdot_[j] = u.dot(v) / (lambda_[j] * std::sqrt(lambda_[j]));
+  }
+  Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> w(w_, k, kw);
+  Eigen::Map<Eigen::VectorXf> yv(y, k);
+  yv.noalias() = w * CVecMap(zdot_, kw);
+}
+
+Status IncSfa::export_projection(Projection& out) const {
+  const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
+  if (out.input_dim != d || out.output_dim != k)
+    return Status(StatusCode::kShapeMismatch, "incsfa: projection storage has other D or k");
+  std::memcpy(out.mean.data(), mean_, d * sizeof(float));
+  for (uint32_t r = 0; r < k; ++r) {
+    VecMap row(out.matrix.data() + static_cast<size_t>(r) * d, d);
+    row.setZero();
+    for (uint32_t j = 0; j < kw; ++j) {
+      const float scale = w_[static_cast<size_t>(r) * kw + j] / (lambda_[j] * std::sqrt(lambda_[j]));
+      row += scale * CVecMap(v_ + static_cast<size_t>(j) * d, d);
+    }
+    out.values[r] = delta_[r];
+  }
+  out.method = ProjectionMethod::kIncSfa;
+  return Status::ok();
+}
+
+}  // namespace features
+}  // namespace sf

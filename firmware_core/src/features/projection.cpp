@@ -1,0 +1,186 @@
+// Projection apply (float and Q15) and its blob format.
+#include "slowfeat/features/projection.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace sf {
+namespace features {
+
+const char* projection_method_name(ProjectionMethod m) {
+  switch (m) {
+    case ProjectionMethod::kPca: return "pca";
+    case ProjectionMethod::kSfa: return "sfa";
+    case ProjectionMethod::kIncSfa: return "incsfa";
+  }
+  return "unknown";
+}
+
+size_t Projection::arena_bytes(uint32_t input_dim, uint32_t output_dim) {
+  const size_t d = input_dim, k = output_dim;
+  return Arena::worst_case_bytes(d * sizeof(float)) + Arena::worst_case_bytes(k * d * sizeof(float)) +
+         Arena::worst_case_bytes(k * sizeof(double));
+}
+
+Result<Projection> Projection::allocate(Arena& arena, uint32_t input_dim, uint32_t output_dim) {
+  if (input_dim == 0 || output_dim == 0 || output_dim > input_dim)
+    return Status(StatusCode::kInvalidArgument, "projection: need 0 < k <= D");
+  Projection p;
+  p.input_dim = input_dim;
+  p.output_dim = output_dim;
+  p.mean = arena.allocate_array<float>(input_dim);
+  p.matrix = arena.allocate_array<float>(static_cast<size_t>(input_dim) * output_dim);
+  p.values = arena.allocate_array<double>(output_dim);
+  if (p.mean.empty() || p.matrix.empty() || p.values.empty())
+    return Status(StatusCode::kOutOfMemory, "projection: arena too small");
+  return p;
+}
+
+void Projection::apply(const float* x, float* y) const {
+  // Centre first: W(x - mean) keeps the full precision of small deviations from a large mean.
+  const uint32_t d = input_dim;
+  for (uint32_t r = 0; r < output_dim; ++r) {
+    const float* w = matrix.data() + static_cast<size_t>(r) * d;
+    float acc0 = 0, acc1 = 0, acc2 = 0, acc3 = 0;
+    uint32_t c = 0;
+    for (; c + 4 <= d; c += 4) {
+      acc0 += w[c] * (x[c] - mean[c]);
+      acc1 += w[c + 1] * (x[c + 1] - mean[c + 1]);
+      acc2 += w[c + 2] * (x[c + 2] - mean[c + 2]);
+      acc3 += w[c + 3] * (x[c + 3] - mean[c + 3]);
+    }
+    for (; c < d; ++c) acc0 += w[c] * (x[c] - mean[c]);
+    y[r] = (acc0 + acc1) + (acc2 + acc3);
+  }
+}
+
+void Projection::apply_rows(const float* x, size_t rows, float* y) const {
+  for (size_t i = 0; i < rows; ++i) apply(x + i * input_dim, y + i * output_dim);
+}
+
+size_t projection_blob_bytes(uint32_t input_dim, uint32_t output_dim) {
+  const size_t d = input_dim, k = output_dim;
+  return blob_bytes_for(blob_record_bytes(4 * sizeof(uint32_t)) + blob_record_bytes(d * sizeof(float)) +
+                        blob_record_bytes(k * d * sizeof(float)) + blob_record_bytes(k * sizeof(double)));
+}
+
+Result<size_t> save_projection(const Projection& p, Span<uint8_t> out) {
+  if (p.input_dim == 0 || p.output_dim == 0 || p.mean.size() != p.input_dim ||
+      p.matrix.size() != static_cast<size_t>(p.input_dim) * p.output_dim || p.values.size() != p.output_dim)
+    return Status(StatusCode::kInvalidArgument, "projection: inconsistent shapes");
+  const uint32_t meta[4] = {static_cast<uint32_t>(p.method), p.input_dim, p.output_dim, 0u};
+  BlobWriter w(out, kProjectionBlobKind);
+  (void)w.add("meta", DType::kU32, Shape(4), meta);
+  (void)w.add("mean", DType::kF32, Shape(p.input_dim), p.mean.data());
+  (void)w.add("matrix", DType::kF32, Shape(p.output_dim, p.input_dim), p.matrix.data());
+  (void)w.add("values", DType::kF64, Shape(p.output_dim), p.values.data());
+  return w.finish();
+}
+
+Status peek_projection(const BlobReader& reader, uint32_t* input_dim, uint32_t* output_dim,
+                       ProjectionMethod* method) {
+  uint32_t meta[4];
+  SF_RETURN_IF_ERROR(reader.read("meta", DType::kU32, Shape(4), meta));
+  if (meta[0] < 1 || meta[0] > 3) return Status(StatusCode::kCorrupt, "projection: unknown method");
+  if (meta[1] == 0 || meta[2] == 0 || meta[2] > meta[1])
+    return Status(StatusCode::kCorrupt, "projection: bad dimensions in meta");
+  *method = static_cast<ProjectionMethod>(meta[0]);
+  *input_dim = meta[1];
+  *output_dim = meta[2];
+  return Status::ok();
+}
+
+Status load_projection(const BlobReader& reader, Projection& p) {
+  uint32_t d = 0, k = 0;
+  ProjectionMethod m = ProjectionMethod::kPca;
+  SF_RETURN_IF_ERROR(peek_projection(reader, &d, &k, &m));
+  if (d != p.input_dim || k != p.output_dim)
+    return Status(StatusCode::kShapeMismatch, "projection: blob dims differ from the storage");
+  SF_RETURN_IF_ERROR(reader.read("mean", DType::kF32, Shape(d), p.mean.data()));
+  SF_RETURN_IF_ERROR(reader.read("matrix", DType::kF32, Shape(k, d), p.matrix.data()));
+  SF_RETURN_IF_ERROR(reader.read("values", DType::kF64, Shape(k), p.values.data()));
+  for (float v : p.matrix)
+    if (!std::isfinite(v)) return Status(StatusCode::kCorrupt, "projection: non-finite weight");
+  p.method = m;
+  return Status::ok();
+}
+
+size_t QuantizedProjection::arena_bytes(uint32_t input_dim, uint32_t output_dim) {
+  const size_t d = input_dim, k = output_dim;
+  return Arena::worst_case_bytes(k * d * sizeof(int16_t)) + 2 * Arena::worst_case_bytes(k * sizeof(float)) +
+         Arena::worst_case_bytes(d * sizeof(float)) + Arena::worst_case_bytes(d * sizeof(int16_t));
+}
+
+Status QuantizedProjection::init(const Projection& p, Arena& arena) {
+  if (p.input_dim == 0 || p.output_dim == 0) return Status(StatusCode::kInvalidArgument, "qprojection: empty projection");
+  d_ = p.input_dim;
+  k_ = p.output_dim;
+  mean_ = p.mean.data();
+  const size_t n = static_cast<size_t>(d_) * k_;
+  Span<int16_t> wq = arena.allocate_array<int16_t>(n);
+  Span<float> ws = arena.allocate_array<float>(k_);
+  Span<float> wl1 = arena.allocate_array<float>(k_);
+  Span<float> cen = arena.allocate_array<float>(d_);
+  Span<int16_t> xq = arena.allocate_array<int16_t>(d_);
+  if (wq.empty() || ws.empty() || wl1.empty() || cen.empty() || xq.empty())
+    return Status(StatusCode::kOutOfMemory, "qprojection: arena too small");
+  wq_ = wq.data();
+  wscale_ = ws.data();
+  wl1_ = wl1.data();
+  centred_ = cen.data();
+  xq_ = xq.data();
+  for (uint32_t r = 0; r < k_; ++r) {
+    const float* w = p.matrix.data() + static_cast<size_t>(r) * d_;
+    float maxabs = 0, l1 = 0;
+    for (uint32_t c = 0; c < d_; ++c) {
+      maxabs = std::fabs(w[c]) > maxabs ? std::fabs(w[c]) : maxabs;
+      l1 += std::fabs(w[c]);
+    }
+    // Symmetric per-row scale: the largest weight maps to +-32767.
+    const float scale = maxabs > 0 ? maxabs / 32767.0f : 1.0f;
+    wscale_[r] = scale;
+    wl1_[r] = l1;
+    for (uint32_t c = 0; c < d_; ++c) {
+      const long q = std::lround(w[c] / scale);
+      wq_[static_cast<size_t>(r) * d_ + c] = static_cast<int16_t>(q > 32767 ? 32767 : (q < -32767 ? -32767 : q));
+    }
+  }
+  return Status::ok();
+}
+
+void QuantizedProjection::apply(const float* x, float* y) const {
+  float maxabs = 0;
+  for (uint32_t c = 0; c < d_; ++c) {
+    centred_[c] = x[c] - mean_[c];
+    const float a = std::fabs(centred_[c]);
+    maxabs = a > maxabs ? a : maxabs;
+  }
+  const float sx = maxabs > 0 ? maxabs / 32767.0f : 1.0f;
+  const float inv = 1.0f / sx;
+  for (uint32_t c = 0; c < d_; ++c) {
+    const long q = std::lround(centred_[c] * inv);
+    xq_[c] = static_cast<int16_t>(q > 32767 ? 32767 : (q < -32767 ? -32767 : q));
+  }
+  for (uint32_t r = 0; r < k_; ++r) {
+    const int16_t* w = wq_ + static_cast<size_t>(r) * d_;
+    // 16x16-bit products summed in 64 bits (SMLALD on the M7).
+    int64_t acc = 0;
+    for (uint32_t c = 0; c < d_; ++c) acc += static_cast<int32_t>(w[c]) * static_cast<int32_t>(xq_[c]);
+    y[r] = static_cast<float>(static_cast<double>(acc) * static_cast<double>(wscale_[r]) * static_cast<double>(sx));
+  }
+}
+
+void QuantizedProjection::error_bound(const float* x, float* bound) const {
+  float maxabs = 0, l1 = 0;
+  for (uint32_t c = 0; c < d_; ++c) {
+    const float a = std::fabs(x[c] - mean_[c]);
+    maxabs = a > maxabs ? a : maxabs;
+    l1 += a;
+  }
+  const float sx = maxabs > 0 ? maxabs / 32767.0f : 1.0f;
+  for (uint32_t r = 0; r < k_; ++r)
+    bound[r] = 0.5f * sx * wl1_[r] + 0.5f * wscale_[r] * l1 + 0.25f * static_cast<float>(d_) * wscale_[r] * sx;
+}
+
+}  // namespace features
+}  // namespace sf
