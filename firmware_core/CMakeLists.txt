@@ -10,6 +10,7 @@ add_library(firmware_core STATIC
   src/core/status.cpp
   src/features/batch.cpp
   src/features/incsfa.cpp
+  src/features/jacobi.cpp
   src/features/moments.cpp
   src/features/projection.cpp
 )
@@ -26,6 +27,7 @@ endif()
 add_library(firmware_selftest STATIC
   selftest/check.cpp
   selftest/core_checks.cpp
+  selftest/features_checks.cpp
 )
 target_include_directories(firmware_selftest PUBLIC selftest)
 target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fstack-usage)

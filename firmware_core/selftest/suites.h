@@ -8,9 +8,11 @@ namespace sf {
 namespace selftest {
 
 void run_core_checks(Checker& c);
+void run_features_checks(Checker& c);
 
 inline void run_all_suites(Checker& c) {
   run_core_checks(c);
+  run_features_checks(c);
 }
 
 }  // namespace selftest

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "slowfeat/features/batch.h"
+#include "slowfeat/features/batch_fixed.h"
 #include "slowfeat/host/npy.h"
 #include "test_util.h"
 

@@ -13,7 +13,6 @@ namespace {
 
 using VecMap = Eigen::Map<Eigen::VectorXf>;
 using CVecMap = Eigen::Map<const Eigen::VectorXf>;
-using RowMatMap = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 constexpr float kTiny = 1e-30f;
 
@@ -157,15 +156,12 @@ Status IncSfa::update(const float* x) {
       const float eta = p_.mca_eta / (1.0f + 1.2f * static_cast<float>(j));
       const float s = zdot.dot(w);
       delta_[j] = dw1 * delta_[j] + dw2 * s * s;
-      if (j > 0) {
-        RowMatMap prev(w_, j, kw);
-        VecMap g(g_, j);
-        g.noalias() = prev * w;
-        w = (1.5f - eta) * w - (eta * s) * zdot;
-        w.noalias() -= (eta * p_.gamma) * (prev.transpose() * g);
-      } else {
-        w = (1.5f - eta) * w - (eta * s) * zdot;
-      }
+      // Sequential addition: dot products with the already-updated w_i (i < j) first,
+      // then one fused update. Level-1 loops only (Eigen's GEMV links malloc on the M7).
+      for (uint32_t i = 0; i < j; ++i) g_[i] = CVecMap(w_ + static_cast<size_t>(i) * kw, kw).dot(w);
+      w = (1.5f - eta) * w - (eta * s) * zdot;
+      const float eg = eta * p_.gamma;
+      for (uint32_t i = 0; i < j; ++i) w -= (eg * g_[i]) * CVecMap(w_ + static_cast<size_t>(i) * kw, kw);
       const float norm = w.norm();
       if (norm > kTiny) w /= norm;
     }
@@ -183,9 +179,7 @@ void IncSfa::features(const float* x, float* y) {
     CVecMap v(v_ + static_cast<size_t>(j) * d, d);
     zdot_[j] = u.dot(v) / (lambda_[j] * std::sqrt(lambda_[j]));
   }
-  Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> w(w_, k, kw);
-  Eigen::Map<Eigen::VectorXf> yv(y, k);
-  yv.noalias() = w * CVecMap(zdot_, kw);
+  for (uint32_t r = 0; r < k; ++r) y[r] = CVecMap(w_ + static_cast<size_t>(r) * kw, kw).dot(CVecMap(zdot_, kw));
 }
 
 Status IncSfa::export_projection(Projection& out) const {

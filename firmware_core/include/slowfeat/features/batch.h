@@ -9,9 +9,9 @@
 //      what MDP's SFANode computes with rank_deficit_method='pca'.
 // Each output row's sign is fixed so that its largest-magnitude weight is positive.
 //
-// fit_pca/fit_sfa use dynamic Eigen matrices allocated at solve time (host). The same code
-// instantiated on fixed-size matrices, fit_pca_fixed<D>/fit_sfa_fixed<D> with a caller-owned
-// FixedWorkspace<D>, needs no heap and runs on the controller for small D.
+// fit_pca/fit_sfa use dynamic Eigen matrices and Eigen's SelfAdjointEigenSolver, allocated at
+// solve time (host). The controller path is batch_fixed.h: the same steps on fixed-size
+// arrays with a cyclic Jacobi eigen-solver (Eigen's solver links malloc even for fixed sizes).
 #pragma once
 
 #include <cstdint>
@@ -134,44 +134,6 @@ Status sfa_solve(const MomentsAccumulator& m, const FitOptions& opt, const Mat& 
 }
 
 }  // namespace detail
-
-// Controller path: every matrix lives here (fixed capacity D x D), nothing allocates. Keep
-// the workspace static: it is several D*D*8 bytes.
-template <int D>
-struct FixedWorkspace {
-  using Sq = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, D, D>;
-  Sq c;
-  Sq cd;
-  Sq s;
-  Sq white;
-  Eigen::SelfAdjointEigenSolver<Sq> es;
-  Eigen::SelfAdjointEigenSolver<Sq> es2;
-};
-
-template <int D>
-Status fit_pca_fixed(const MomentsAccumulator& m, const FitOptions& opt, FixedWorkspace<D>& ws, Projection& out,
-                     FitReport* report) {
-  using Sq = typename FixedWorkspace<D>::Sq;
-  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
-  if (m.dim() != D) return Status(StatusCode::kShapeMismatch, "fit: accumulator dim differs from D");
-  ws.c.resize(D, D);
-  SF_RETURN_IF_ERROR(m.covariance(Span<double>(ws.c.data(), D * D)));
-  return detail::pca_solve<Sq, Eigen::SelfAdjointEigenSolver<Sq>, Sq>(m, opt, ws.c, ws.es, out, report);
-}
-
-template <int D>
-Status fit_sfa_fixed(const MomentsAccumulator& m, const FitOptions& opt, FixedWorkspace<D>& ws, Projection& out,
-                     FitReport* report) {
-  using Sq = typename FixedWorkspace<D>::Sq;
-  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
-  if (m.dim() != D) return Status(StatusCode::kShapeMismatch, "fit: accumulator dim differs from D");
-  ws.c.resize(D, D);
-  ws.cd.resize(D, D);
-  SF_RETURN_IF_ERROR(m.covariance(Span<double>(ws.c.data(), D * D)));
-  SF_RETURN_IF_ERROR(m.derivative_moment(Span<double>(ws.cd.data(), D * D)));
-  return detail::sfa_solve<Sq, Eigen::SelfAdjointEigenSolver<Sq>, Sq, Sq>(m, opt, ws.c, ws.cd, ws.es, ws.es2, ws.s,
-                                                                        ws.white, out, report);
-}
 
 }  // namespace features
 }  // namespace sf
