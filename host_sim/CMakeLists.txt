@@ -13,6 +13,7 @@ add_executable(slowfeat
   app/main.cpp
   app/cmd_info.cpp
   app/cmd_selftest.cpp
+  app/cmd_features.cpp
 )
 target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)

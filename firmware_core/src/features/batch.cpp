@@ -25,5 +25,16 @@ Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& o
                            Eigen::MatrixXd>(m, opt, c, cd, es, es2, s, white, out, report);
 }
 
+void project_rows_gemm(const Projection& p, const float* x, size_t rows, float* y) {
+  using RowMatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Index n = static_cast<Eigen::Index>(rows), d = p.input_dim, k = p.output_dim;
+  const Eigen::Map<const RowMatF> xm(x, n, d);
+  const Eigen::Map<const RowMatF> w(p.matrix.data(), k, d);
+  const Eigen::Map<const Eigen::RowVectorXf> mean(p.mean.data(), d);
+  Eigen::Map<RowMatF> ym(y, n, k);
+  const RowMatF centred = xm.rowwise() - mean;
+  ym.noalias() = centred * w.transpose();
+}
+
 }  // namespace features
 }  // namespace sf

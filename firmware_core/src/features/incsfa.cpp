@@ -36,8 +36,10 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
   const IncSfaParams p = resolved(params);
   if (p.input_dim == 0 || p.output_dim == 0 || p.output_dim > p.whitening_dim || p.whitening_dim > p.input_dim)
     return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < k <= whitening_dim <= D");
-  if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0))
-    return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0");
+  if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0) ||
+      !(p.delta_rate > 0 && p.delta_rate <= 1))
+    return Status(StatusCode::kInvalidArgument,
+                  "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0, 0 < delta_rate <= 1");
   if (!(p.amnesic_n1 >= 1 && p.amnesic_n2 > p.amnesic_n1 && p.amnesic_m > 0 && p.amnesic_c >= 0 &&
         p.amnesic_c < p.amnesic_n1 - 1))
     return Status(StatusCode::kInvalidArgument, "incsfa: need 1 <= n1 < n2, m > 0, 0 <= c < n1 - 1");
@@ -149,8 +151,9 @@ Status IncSfa::update(const float* x) {
     ++nd_;
     VecMap zdot(zdot_, kw);
     zdot = CVecMap(z_, kw) - CVecMap(zprev_, kw);
-    float dw1, dw2;
-    amnesic(static_cast<double>(nd_), &dw1, &dw2);
+    const float inv_n = 1.0f / static_cast<float>(nd_);
+    const float dw2 = inv_n > p_.delta_rate ? inv_n : p_.delta_rate;
+    const float dw1 = 1.0f - dw2;
     for (uint32_t j = 0; j < k; ++j) {
       VecMap w(w_ + static_cast<size_t>(j) * kw, kw);
       const float eta = p_.mca_eta / (1.0f + 1.2f * static_cast<float>(j));

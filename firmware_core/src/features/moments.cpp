@@ -89,20 +89,23 @@ Status MomentsAccumulator::add(const double* x) {
   return Status::ok();
 }
 
-Status MomentsAccumulator::check_finite_block(const float* x, size_t rows, size_t row_stride) const {
-  for (size_t r = 0; r < rows; ++r)
-    if (!all_finite(x + r * row_stride, dim_))
-      return Status(StatusCode::kNumerical, "moments: NaN or Inf in block");
-  return Status::ok();
+Status MomentsAccumulator::add_block(const float* x, size_t rows, size_t row_stride) {
+  return add_block_impl(x, rows, row_stride);
 }
 
-Status MomentsAccumulator::add_block(const float* x, size_t rows, size_t row_stride) {
+Status MomentsAccumulator::add_block(const double* x, size_t rows, size_t row_stride) {
+  return add_block_impl(x, rows, row_stride);
+}
+
+template <typename T>
+Status MomentsAccumulator::add_block_impl(const T* x, size_t rows, size_t row_stride) {
   if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
   if (row_stride < dim_) return Status(StatusCode::kInvalidArgument, "moments: row stride < dim");
   if (rows == 0) return Status::ok();
-  SF_RETURN_IF_ERROR(check_finite_block(x, rows, row_stride));
+  for (size_t r = 0; r < rows; ++r)
+    if (!all_finite(x + r * row_stride, dim_)) return Status(StatusCode::kNumerical, "moments: NaN or Inf in block");
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  using MapF = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
+  using MapF = Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>, 0,
                           Eigen::OuterStride<>>;
   Eigen::Map<Eigen::MatrixXd> m2(m2_, dim_, dim_);
   Eigen::Map<Eigen::MatrixXd> dm2(dm2_, dim_, dim_);
@@ -115,7 +118,7 @@ Status MomentsAccumulator::add_block(const float* x, size_t rows, size_t row_str
   for (size_t start = 0; start < rows; start += kChunk) {
     const size_t b = rows - start < kChunk ? rows - start : kChunk;
     const MapF xf(x + start * row_stride, static_cast<Eigen::Index>(b), dim_, Eigen::OuterStride<>(row_stride));
-    block = xf.cast<double>();
+    block = xf.template cast<double>();
     // Derivatives: the first row links to the previous sample of the same trajectory.
     const Eigen::Index nd = static_cast<Eigen::Index>(b) - 1 + (has_last_ ? 1 : 0);
     if (nd > 0) {

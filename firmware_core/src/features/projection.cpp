@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Core>
+
 namespace sf {
 namespace features {
 
@@ -37,20 +39,13 @@ Result<Projection> Projection::allocate(Arena& arena, uint32_t input_dim, uint32
 }
 
 void Projection::apply(const float* x, float* y) const {
-  // Centre first: W(x - mean) keeps the full precision of small deviations from a large mean.
-  const uint32_t d = input_dim;
+  // Centre first: W(x - mean) keeps the precision of small deviations from a large mean.
+  // Eigen's vectorised reduction over fixed views: no temporaries, no heap.
+  using CMap = Eigen::Map<const Eigen::ArrayXf>;
+  const CMap xa(x, input_dim), ma(mean.data(), input_dim);
   for (uint32_t r = 0; r < output_dim; ++r) {
-    const float* w = matrix.data() + static_cast<size_t>(r) * d;
-    float acc0 = 0, acc1 = 0, acc2 = 0, acc3 = 0;
-    uint32_t c = 0;
-    for (; c + 4 <= d; c += 4) {
-      acc0 += w[c] * (x[c] - mean[c]);
-      acc1 += w[c + 1] * (x[c + 1] - mean[c + 1]);
-      acc2 += w[c + 2] * (x[c + 2] - mean[c + 2]);
-      acc3 += w[c + 3] * (x[c + 3] - mean[c + 3]);
-    }
-    for (; c < d; ++c) acc0 += w[c] * (x[c] - mean[c]);
-    y[r] = (acc0 + acc1) + (acc2 + acc3);
+    const CMap w(matrix.data() + static_cast<size_t>(r) * input_dim, input_dim);
+    y[r] = (w * (xa - ma)).sum();
   }
 }
 

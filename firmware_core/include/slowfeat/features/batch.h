@@ -40,6 +40,9 @@ struct FitReport {
 
 Status fit_pca(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report);
 Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report);
+// Host fast path for many rows: Y = (X - mean) W^T as one float GEMM (Eigen; allocates a
+// rows x D temporary). Projection::apply_rows is the heap-free per-row equivalent.
+void project_rows_gemm(const Projection& p, const float* x, size_t rows, float* y);
 
 namespace detail {
 

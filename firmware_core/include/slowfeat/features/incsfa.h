@@ -11,8 +11,8 @@
 //        w_j <- (1.5 - eta_j) w_j - eta_j C_j w_j,   w_j <- w_j / |w_j|,
 //        C_j = zdot zdot^T + gamma sum_{i<j} w_i w_i^T,   eta_j = eta / (1 + 1.2 j)
 //     evaluated as zdot (zdot . w_j) + gamma sum_i w_i (w_i . w_j): no K x K matrix is built.
-//  Slow features: y = W diag(lambda^-1/2) V^T (x - xbar), slowest first; delta_j is an
-//  amnesic average of (w_j . zdot)^2.
+//  Slow features: y = W diag(lambda^-1/2) V^T (x - xbar), slowest first; delta_j is a
+//  running average of (w_j . zdot)^2 (weight max(1/n, delta_rate): forgets the transient).
 //
 // Amnesic weights (as in MDP's CCIPCANode): for the n-th sample, w1 = (n - 1 - l)/n,
 // w2 = (1 + l)/n with l = 0 for n < n1, c (n - n1)/(n2 - n1) for n1 <= n < n2, and
@@ -51,6 +51,7 @@ struct IncSfaParams {
   float mca_eta = 0.05f;       // MCA learning rate (component j uses eta / (1 + 1.2 j))
   float gamma = 5.0f;          // sequential-addition constant, > max eig of E[zdot zdot^T]
   float init_scale = 0.1f;     // initial CCIPCA and MCA vectors: N(0, init_scale^2) entries
+  float delta_rate = 1e-3f;    // delta estimates: running mean with weight max(1/n, delta_rate)
 };
 
 class IncSfa {

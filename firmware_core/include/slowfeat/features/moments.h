@@ -43,6 +43,7 @@ class MomentsAccumulator {
   // `rows` consecutive samples of the current trajectory, row-major with `row_stride`
   // elements between rows. Same result as `rows` calls of add() up to rounding.
   Status add_block(const float* x, size_t rows, size_t row_stride);
+  Status add_block(const double* x, size_t rows, size_t row_stride);
   // The next sample starts a new trajectory: no derivative links it to the previous one.
   void end_trajectory() { has_last_ = false; }
 
@@ -59,7 +60,8 @@ class MomentsAccumulator {
   Status derivative_moment(Span<double> out) const;
 
  private:
-  Status check_finite_block(const float* x, size_t rows, size_t row_stride) const;
+  template <typename T>
+  Status add_block_impl(const T* x, size_t rows, size_t row_stride);
 
   uint32_t dim_ = 0;
   double n_ = 0;
