@@ -147,7 +147,7 @@ void run_fit(const FitArgs& a) {
   } else {
     std::vector<double> storage(features::MomentsAccumulator::storage_doubles(d));
     features::MomentsAccumulator m;
-    check(m.init(Span<double>(storage.data(), storage.size()), d), "moments");
+    check(m.init(Span<double>(storage.data(), storage.size()), d, /*derivatives=*/a.method == "sfa"), "moments");
     size_t start = 0;
     for (size_t len : lengths) {
       check(m.add_block(x.data.data() + start * d, len, d), "moments");

@@ -37,9 +37,9 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
   if (p.input_dim == 0 || p.output_dim == 0 || p.output_dim > p.whitening_dim || p.whitening_dim > p.input_dim)
     return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < k <= whitening_dim <= D");
   if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0) ||
-      !(p.delta_rate > 0 && p.delta_rate <= 1))
+      !(p.delta_rate > 0 && p.delta_rate <= 1) || !(p.deflation_step >= 0 && p.deflation_step <= 1))
     return Status(StatusCode::kInvalidArgument,
-                  "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0, 0 < delta_rate <= 1");
+                  "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0, 0 < delta_rate <= 1, 0 <= deflation_step <= 1");
   if (!(p.amnesic_n1 >= 1 && p.amnesic_n2 > p.amnesic_n1 && p.amnesic_m > 0 && p.amnesic_c >= 0 &&
         p.amnesic_c < p.amnesic_n1 - 1))
     return Status(StatusCode::kInvalidArgument, "incsfa: need 1 <= n1 < n2, m > 0, 0 <= c < n1 - 1");
@@ -129,7 +129,10 @@ Status IncSfa::update(const float* x) {
     const float uv = u.dot(v);
     const float a = w2 * rv / std::sqrt(vsq_[j] > kTiny ? vsq_[j] : kTiny);
     v = w1 * v + a * r;
-    float vsq = v.squaredNorm();
+    // |v'|^2 = w1^2 |v|^2 + 2 w1 a (r.v) + a^2 |r|^2: every term >= 0 (a has the sign of r.v),
+    // so the formula is accurate without a pass over v; refreshed exactly every 64 samples.
+    float vsq = w1 * w1 * vsq_[j] + 2.0f * w1 * a * rv + a * a * rr;
+    if ((n_ + j) % 64 == 0) vsq = v.squaredNorm();
     if (!(vsq > kTiny)) {  // degenerate (zero residual twice): restart the vector from r
       v = r;
       vsq = rr > kTiny ? rr : kTiny;
@@ -140,11 +143,18 @@ Status IncSfa::update(const float* x) {
     const float uv_new = w1 * uv + a * ur;
     const float rv_new = w1 * rv + a * rr;
     z_[j] = uv_new / (lam * std::sqrt(lam));  // (u . v/|v|) / sqrt(lambda)
-    // Deflate: r <- r - (r . vn) vn; keep |r|^2 and u . r consistent.
+    // Deflate: r <- r - (r . vn) vn. |r|^2 and u.r follow by algebra unless that cancels
+    // (more than 3/4 of |r|^2 removed): then they are recomputed.
     const float c = rv_new / vsq;
     r -= c * v;
-    rr = r.squaredNorm();
-    ur = u.dot(r);
+    const float rr_new = rr - c * rv_new;
+    if (rr_new > 0.25f * rr) {
+      rr = rr_new;
+      ur -= c * uv_new;
+    } else {
+      rr = r.squaredNorm();
+      ur = u.dot(r);
+    }
   }
   // 3./4. Derivative and MCA with sequential addition.
   if (has_prev_) {
@@ -159,12 +169,23 @@ Status IncSfa::update(const float* x) {
       const float eta = p_.mca_eta / (1.0f + 1.2f * static_cast<float>(j));
       const float s = zdot.dot(w);
       delta_[j] = dw1 * delta_[j] + dw2 * s * s;
-      // Sequential addition: dot products with the already-updated w_i (i < j) first,
-      // then one fused update. Level-1 loops only (Eigen's GEMV links malloc on the M7).
-      for (uint32_t i = 0; i < j; ++i) g_[i] = CVecMap(w_ + static_cast<size_t>(i) * kw, kw).dot(w);
+      // Sequential addition, every `interval` samples with the step scaled to match (see
+      // IncSfaParams::deflation_step): dot products with the already-updated w_i (i < j)
+      // first, then one fused update. Level-1 loops only (Eigen's GEMV links malloc on the M7).
+      const float eg1 = eta * p_.gamma;
+      uint32_t interval = 1;
+      if (p_.deflation_step > 0 && j > 0) {
+        const float ratio = p_.deflation_step / eg1;
+        interval = ratio > 1.0f ? static_cast<uint32_t>(ratio) : 1u;
+      }
+      const bool deflate = j > 0 && (nd_ + j) % interval == 0;
+      if (deflate)
+        for (uint32_t i = 0; i < j; ++i) g_[i] = CVecMap(w_ + static_cast<size_t>(i) * kw, kw).dot(w);
       w = (1.5f - eta) * w - (eta * s) * zdot;
-      const float eg = eta * p_.gamma;
-      for (uint32_t i = 0; i < j; ++i) w -= (eg * g_[i]) * CVecMap(w_ + static_cast<size_t>(i) * kw, kw);
+      if (deflate) {
+        const float eg = eg1 * static_cast<float>(interval);
+        for (uint32_t i = 0; i < j; ++i) w -= (eg * g_[i]) * CVecMap(w_ + static_cast<size_t>(i) * kw, kw);
+      }
       const float norm = w.norm();
       if (norm > kTiny) w /= norm;
     }

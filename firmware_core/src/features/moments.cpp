@@ -38,11 +38,12 @@ void symmetrise_lower_into(const double* lower, uint32_t n, double scale, double
 
 }  // namespace
 
-Status MomentsAccumulator::init(Span<double> storage, uint32_t dim) {
+Status MomentsAccumulator::init(Span<double> storage, uint32_t dim, bool derivatives) {
   if (dim == 0) return Status(StatusCode::kInvalidArgument, "moments: dimension must be positive");
   if (storage.size() < storage_doubles(dim))
     return Status(StatusCode::kOutOfMemory, "moments: storage smaller than storage_doubles(dim)");
   dim_ = dim;
+  derivatives_ = derivatives;
   const size_t dd = static_cast<size_t>(dim) * dim;
   m2_ = storage.data();
   dm2_ = m2_ + dd;
@@ -79,7 +80,7 @@ Status MomentsAccumulator::add(const double* x) {
     mean_[i] += scratch_[i] / n_;
   }
   rank1_lower(m2_, dim_, scratch_, (n_ - 1.0) / n_);
-  if (has_last_) {
+  if (has_last_ && derivatives_) {
     for (uint32_t i = 0; i < dim_; ++i) scratch_[i] = x[i] - last_[i];
     rank1_lower(dm2_, dim_, scratch_, 1.0);
     nd_ += 1.0;
@@ -121,7 +122,7 @@ Status MomentsAccumulator::add_block_impl(const T* x, size_t rows, size_t row_st
     block = xf.template cast<double>();
     // Derivatives: the first row links to the previous sample of the same trajectory.
     const Eigen::Index nd = static_cast<Eigen::Index>(b) - 1 + (has_last_ ? 1 : 0);
-    if (nd > 0) {
+    if (nd > 0 && derivatives_) {
       diff.resize(nd, dim_);
       Eigen::Index row = 0;
       if (has_last_) diff.row(row++) = block.row(0) - last.transpose();
@@ -148,8 +149,8 @@ Status MomentsAccumulator::add_block_impl(const T* x, size_t rows, size_t row_st
 }
 
 Status MomentsAccumulator::merge(const MomentsAccumulator& other) {
-  if (dim_ == 0 || other.dim_ != dim_)
-    return Status(StatusCode::kShapeMismatch, "moments: merge of accumulators with different dims");
+  if (dim_ == 0 || other.dim_ != dim_ || other.derivatives_ != derivatives_)
+    return Status(StatusCode::kShapeMismatch, "moments: merge of accumulators with different dims or modes");
   if (other.n_ == 0) return Status::ok();
   const size_t dd = static_cast<size_t>(dim_) * dim_;
   const double n_new = n_ + other.n_;
@@ -176,6 +177,7 @@ Status MomentsAccumulator::covariance(Span<double> out) const {
 Status MomentsAccumulator::derivative_moment(Span<double> out) const {
   if (out.size() < static_cast<size_t>(dim_) * dim_)
     return Status(StatusCode::kOutOfMemory, "moments: derivative output too small");
+  if (!derivatives_) return Status(StatusCode::kInvalidArgument, "moments: derivatives not tracked");
   if (nd_ < 2) return Status(StatusCode::kInvalidArgument, "moments: fewer than 2 derivative pairs");
   symmetrise_lower_into(dm2_, dim_, 1.0 / (nd_ - 1.0), out.data());
   return Status::ok();

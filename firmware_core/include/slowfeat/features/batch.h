@@ -51,7 +51,9 @@ using SqOf = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, T::MaxRows
 
 // Writes column `col` of `vecs` as output row `row` (float), sign-normalised.
 template <typename V>
-void store_row(const V& v, Projection& out, uint32_t row) {
+void store_row(const Eigen::MatrixBase<V>& expr, Projection& out, uint32_t row) {
+  // Evaluate once: coefficient access to a product expression would recompute it.
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, V::MaxRowsAtCompileTime, 1> v = expr;
   Eigen::Index imax = 0;
   v.cwiseAbs().maxCoeff(&imax);
   const double sign = v(imax) < 0 ? -1.0 : 1.0;

@@ -25,7 +25,8 @@
 // are at most 4; the default 5 leaves a margin for whitening error early on. (MDP's MCANode
 // default gamma = 1 is smaller than that bound.)
 //
-// Cost per sample: about 6 D K + 4 K k^2 flops (the deflation sum dominates for large k).
+// Cost per sample: about 6 D K + 8 K k flops plus the deflation sum, 4 K k^2 flops when
+// applied every sample (deflation_step = 0), about 2 K k with the default amortisation.
 // Memory: arena_bytes(params) (floats: D*K + k*K + 3 D + 5 K + 3 k, plus alignment).
 #pragma once
 
@@ -52,6 +53,13 @@ struct IncSfaParams {
   float gamma = 5.0f;          // sequential-addition constant, > max eig of E[zdot zdot^T]
   float init_scale = 0.1f;     // initial CCIPCA and MCA vectors: N(0, init_scale^2) entries
   float delta_rate = 1e-3f;    // delta estimates: running mean with weight max(1/n, delta_rate)
+  // Amortised sequential addition. The deflation term of component j costs O(K j) per
+  // update, O(K k^2) for all k: the bulk of the work for k = 100. Its step eta_j gamma is
+  // small (and shrinks with j), so it is applied every S_j = floor(deflation_step /
+  // (eta_j gamma)) samples (staggered over j) with the step S_j eta_j gamma, i.e. the same
+  // push per sample on average, at most deflation_step per application. Cost drops to
+  // O(K k). 0 applies it at every sample (the textbook rule).
+  float deflation_step = 0.5f;
 };
 
 class IncSfa {

@@ -32,8 +32,9 @@ class MomentsAccumulator {
   }
 
   MomentsAccumulator() = default;
-  // storage.size() >= storage_doubles(dim); zeroes it.
-  Status init(Span<double> storage, uint32_t dim);
+  // storage.size() >= storage_doubles(dim); zeroes it. `derivatives = false` skips the
+  // derivative moment (PCA needs only the covariance: half the work).
+  Status init(Span<double> storage, uint32_t dim, bool derivatives = true);
   void reset();  // forget all data, keep the storage
 
   // One sample of the current trajectory (dim values). NaN/Inf gives kNumerical and leaves
@@ -54,6 +55,7 @@ class MomentsAccumulator {
   uint32_t dim() const { return dim_; }
   double count() const { return n_; }             // samples
   double derivative_count() const { return nd_; }  // derivative pairs
+  bool tracks_derivatives() const { return derivatives_; }
   const double* mean() const { return mean_; }
   // Full symmetric matrices (dim x dim, row-major) into `out`.
   Status covariance(Span<double> out) const;
@@ -73,6 +75,7 @@ class MomentsAccumulator {
   double* scratch_ = nullptr;  // [dim]
   double* scratch2_ = nullptr;  // [dim]
   bool has_last_ = false;
+  bool derivatives_ = true;
 };
 
 }  // namespace features
