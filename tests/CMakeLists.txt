@@ -40,3 +40,18 @@ slowfeat_test(features_no_heap_test SOURCES features/no_heap_test.cpp LIBS firmw
 # tools/bench/compare_mdp.py).
 add_executable(features_bench ${PROJECT_SOURCE_DIR}/tools/bench/features_bench.cpp)
 target_link_libraries(features_bench PRIVATE firmware_core host_io benchmark::benchmark slowfeat_warnings)
+# `slowfeat features`: fit on the golden set, apply in Q15, refuse a k above the rank.
+set(FEATURES_DATA ${PROJECT_SOURCE_DIR}/tests/data/features)
+add_test(NAME app.features.fit_sfa
+         COMMAND slowfeat features fit --method sfa --input ${FEATURES_DATA}/x.npy
+                 --lengths ${FEATURES_DATA}/lengths.npy -k 8 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli)
+set_tests_properties(app.features.fit_sfa PROPERTIES PASS_REGULAR_EXPRESSION "sfa: D=24 k=8 T=900 trajectories=3 rank=23"
+                     FIXTURES_SETUP features_cli)
+add_test(NAME app.features.apply_q15
+         COMMAND slowfeat features apply --projection ${CMAKE_CURRENT_BINARY_DIR}/features_cli/projection.sfb
+                 --input ${FEATURES_DATA}/x.npy --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli/y_q15.npy --fixed-point)
+set_tests_properties(app.features.apply_q15 PROPERTIES PASS_REGULAR_EXPRESSION "Q15 apply: max" FIXTURES_REQUIRED features_cli)
+add_test(NAME app.features.k_above_rank_fails
+         COMMAND slowfeat features fit --method sfa --input ${FEATURES_DATA}/x.npy
+                 --lengths ${FEATURES_DATA}/lengths.npy -k 24 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli_bad)
+set_tests_properties(app.features.k_above_rank_fails PROPERTIES WILL_FAIL TRUE)

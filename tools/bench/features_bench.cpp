@@ -149,6 +149,18 @@ void BM_SfaSolve(benchmark::State& state) {
   }
 }
 
+void BM_ProjectRows(benchmark::State& state) {
+  Owned o(g_data.dim, g_k);
+  Pcg32 rng(3u);
+  for (float& v : o.proj.matrix) v = rng.normal();
+  for (float& v : o.proj.mean) v = rng.normal();
+  std::vector<float> y(g_data.rows * g_k);
+  for (auto _ : state) {
+    project_rows_gemm(o.proj, g_data.x.data(), g_data.rows, y.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+}
+
 // One IncSFA update per sample, D = 512, k = 100; arg = whitening dim (0 = default 2k).
 void BM_IncSfaUpdate(benchmark::State& state) {
   IncSfaParams p;
@@ -209,6 +221,7 @@ void BM_ApplyQ15(benchmark::State& state) {
 BENCHMARK(BM_SfaExact)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_PcaExact)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MomentsAccumulate)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ProjectRows)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SfaSolve)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IncSfaUpdate)->Arg(0)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ApplyF32)->Unit(benchmark::kMicrosecond);

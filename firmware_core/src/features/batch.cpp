@@ -1,6 +1,8 @@
 // Host instantiation of the exact solvers: dynamic Eigen matrices, allocated at solve time.
 #include "slowfeat/features/batch.h"
 
+#include <algorithm>
+
 namespace sf {
 namespace features {
 
@@ -27,13 +29,20 @@ Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& o
 
 void project_rows_gemm(const Projection& p, const float* x, size_t rows, float* y) {
   using RowMatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Index n = static_cast<Eigen::Index>(rows), d = p.input_dim, k = p.output_dim;
-  const Eigen::Map<const RowMatF> xm(x, n, d);
+  const Eigen::Index d = p.input_dim, k = p.output_dim;
   const Eigen::Map<const RowMatF> w(p.matrix.data(), k, d);
   const Eigen::Map<const Eigen::RowVectorXf> mean(p.mean.data(), d);
-  Eigen::Map<RowMatF> ym(y, n, k);
-  const RowMatF centred = xm.rowwise() - mean;
-  ym.noalias() = centred * w.transpose();
+  // Row chunks: the centred copy stays in cache and no T x D temporary is made.
+  constexpr Eigen::Index kChunk = 256;
+  RowMatF centred(kChunk, d);
+  const RowMatF wt = w.transpose();
+  for (Eigen::Index start = 0; start < static_cast<Eigen::Index>(rows); start += kChunk) {
+    const Eigen::Index n = std::min<Eigen::Index>(kChunk, static_cast<Eigen::Index>(rows) - start);
+    const Eigen::Map<const RowMatF> xm(x + start * d, n, d);
+    centred.topRows(n) = xm.rowwise() - mean;
+    Eigen::Map<RowMatF> ym(y + start * k, n, k);
+    ym.noalias() = centred.topRows(n) * wt;
+  }
 }
 
 }  // namespace features
