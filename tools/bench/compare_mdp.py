@@ -159,10 +159,17 @@ def convergence(args):
     inc.train(x64)
     mdp_seconds = time.perf_counter() - t0
     y_mdp = inc.execute(x64)
+    # The same node with gamma = 5 (above the bound 4 of the whitened-derivative eigenvalues).
+    inc5 = mdp.nodes.IncSFANode(whitening_output_dim=d, output_dim=k, eps=0.05)
+    inc5.train(x64[:2])
+    inc5.mcanode.gamma = 5.0
+    inc5.train(x64[2:])
+    y_mdp5 = inc5.execute(x64)
 
     def corr(a, b):
         return [abs(np.corrcoef(a[:, j], b[:, j])[0, 1]) for j in range(k)]
-    return {"ours": corr(ours, y_ref), "mdp_incsfa": corr(y_mdp, y_ref), "samples": n, "mdp_seconds": mdp_seconds}
+    return {"ours": corr(ours, y_ref), "mdp_incsfa": corr(y_mdp, y_ref), "mdp_incsfa_g5": corr(y_mdp5, y_ref),
+            "samples": n, "mdp_seconds": mdp_seconds}
 
 
 def main():
@@ -219,10 +226,10 @@ def main():
     if conv:
         print()
         print("IncSFA convergence, stationary stream of %d samples (D=10, 6 sines + noise), |corr| with MDP SFANode:" % conv["samples"])
-        print("| component | slowfeat IncSFA | MDP IncSFANode |")
-        print("| --- | --- | --- |")
-        for j, (a, b) in enumerate(zip(conv["ours"], conv["mdp_incsfa"])):
-            print("| %d | %.4f | %.4f |" % (j, a, b))
+        print("| component | slowfeat IncSFA (defaults) | MDP IncSFANode (defaults, gamma 1) | MDP IncSFANode, gamma 5 |")
+        print("| --- | --- | --- | --- |")
+        for j, (a, b, c) in enumerate(zip(conv["ours"], conv["mdp_incsfa"], conv["mdp_incsfa_g5"])):
+            print("| %d | %.4f | %.4f | %.4f |" % (j, a, b, c))
         print("(MDP IncSFANode took %.1f s for the stream)" % conv["mdp_seconds"])
 
 
