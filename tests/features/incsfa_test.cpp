@@ -88,6 +88,27 @@ TEST(IncSfa, ConvergesToBatchSfaSubspace) {
   for (uint32_t j = 0; j < kK; ++j) EXPECT_NEAR(y1[j], y2[j], 1e-3f * (1 + std::fabs(y2[j])));
 }
 
+// The amortised sequential addition (default) learns the same features as the textbook rule
+// that deflates at every sample.
+TEST(IncSfa, AmortisedDeflationMatchesEverySampleDeflation) {
+  Pcg32 data_rng(21u);
+  const test::MixedSines data = test::make_mixed_sines(kSamples, kD, 6, 0.05, data_rng, 0.004);
+  Owned proj[2] = {projection_storage(kD, kK), projection_storage(kD, kK)};
+  for (int variant = 0; variant < 2; ++variant) {
+    IncSfaParams p = test_params();
+    p.deflation_step = variant == 0 ? 0.0f : 0.5f;
+    std::vector<uint8_t> memory(IncSfa::arena_bytes(p));
+    Arena arena(memory.data(), memory.size());
+    IncSfa inc;
+    Pcg32 rng(7u);
+    ASSERT_TRUE(inc.init(p, arena, rng).is_ok());
+    for (size_t t = 0; t < data.rows; ++t) ASSERT_TRUE(inc.update(data.x.data() + t * kD).is_ok());
+    ASSERT_TRUE(inc.export_projection(proj[variant].proj).is_ok());
+  }
+  const std::vector<double> c = output_corr(proj[0].proj, proj[1].proj, data.x, data.rows);
+  for (uint32_t j = 0; j < kK; ++j) EXPECT_GT(c[j], 0.99) << "component " << j;
+}
+
 TEST(IncSfa, TracksASwitchInInputStatistics) {
   // Same sources, a new mixing matrix half way: the slow directions in input space change.
   Pcg32 rng_a(31u), rng_b(32u);
