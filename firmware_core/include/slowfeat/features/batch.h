@@ -49,7 +49,7 @@ namespace detail {
 template <typename T>
 using SqOf = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, T::MaxRowsAtCompileTime, T::MaxRowsAtCompileTime>;
 
-// Writes column `col` of `vecs` as output row `row` (float), sign-normalised.
+// Writes the vector `expr` (D values) as output row `row` (float), sign-normalised.
 template <typename V>
 void store_row(const Eigen::MatrixBase<V>& expr, Projection& out, uint32_t row) {
   // Evaluate once: coefficient access to a product expression would recompute it.
