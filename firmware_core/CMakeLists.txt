@@ -8,6 +8,11 @@ add_library(firmware_core STATIC
   src/core/fpu.cpp
   src/core/rng.cpp
   src/core/status.cpp
+  src/features/batch.cpp
+  src/features/incsfa.cpp
+  src/features/jacobi.cpp
+  src/features/moments.cpp
+  src/features/projection.cpp
 )
 target_include_directories(firmware_core PUBLIC include)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
@@ -22,6 +27,7 @@ endif()
 add_library(firmware_selftest STATIC
   selftest/check.cpp
   selftest/core_checks.cpp
+  selftest/features_checks.cpp
 )
 target_include_directories(firmware_selftest PUBLIC selftest)
 target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
