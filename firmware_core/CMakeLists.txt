@@ -8,6 +8,12 @@ add_library(firmware_core STATIC
   src/core/fpu.cpp
   src/core/rng.cpp
   src/core/status.cpp
+  src/nn/cnn.cpp
+  src/nn/gemm.cpp
+  src/nn/layers.cpp
+  src/nn/optim.cpp
+  src/rl/dqn.cpp
+  src/rl/replay.cpp
 )
 target_include_directories(firmware_core PUBLIC include)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
@@ -16,6 +22,20 @@ if(CMAKE_CROSSCOMPILING)
   target_include_directories(firmware_core SYSTEM PUBLIC ${SLOWFEAT_EIGEN_INCLUDE})
 else()
   target_link_libraries(firmware_core PUBLIC Eigen3::Eigen)
+endif()
+
+# The nn kernels decide the host's training speed: without AVX2/AVX-512 + FMA, Eigen's GEMM
+# runs at a quarter of the core's FP32 peak. They are compiled for SLOWFEAT_NN_ARCH (default
+# the build machine) while the rest of the host build stays baseline x86-64; src/nn renames
+# Eigen's namespace so the two instruction sets never share a template instantiation. The
+# controller build ignores this. (GCC 12 reports false maybe-uninitialized warnings inside its
+# own avx512fintrin.h, hence -Wno-maybe-uninitialized for these files.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
+if(NOT CMAKE_CROSSCOMPILING)
+  set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
+  if(SLOWFEAT_NN_ARCH)
+    set_source_files_properties(src/nn/cnn.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/optim.cpp
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized")
+  endif()
 endif()
 
 # The self-test suites: run on the board (targets/) and on the host (tests/).

@@ -30,3 +30,9 @@ add_test(NAME app.unknown_command_fails COMMAND slowfeat frobnicate)
 set_tests_properties(app.unknown_command_fails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.selftest COMMAND slowfeat selftest)
 set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+
+# The Q-network and the DQN learner (docs/network.md).
+slowfeat_test(nn_test
+  SOURCES nn/cnn_golden_test.cpp
+  LIBS firmware_core host_io)
+target_include_directories(nn_test PRIVATE nn)

@@ -1,0 +1,125 @@
+// The Q-network: forward and backward of the whole CNN over a parameter block laid out as in
+// cnn_shape.h, with every activation and scratch buffer carved once from an Arena.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "slowfeat/core/arena.h"
+#include "slowfeat/core/rng.h"
+#include "slowfeat/core/status.h"
+#include "slowfeat/nn/cnn_shape.h"
+#include "slowfeat/nn/gemm.h"
+#include "slowfeat/nn/layers.h"
+
+namespace sf {
+namespace nn {
+
+constexpr Conv2dDims conv_dims(const CnnShape& s, int l, uint32_t batch) {
+  return Conv2dDims{batch, s.conv_in(l), s.conv_out(l), s.size_before(l), s.size_before(l),
+                    CnnShape::kKernel, CnnShape::kStride, CnnShape::kPad};
+}
+constexpr size_t conv_out_floats(const CnnShape& s, int l, uint32_t batch) {
+  return static_cast<size_t>(batch) * s.conv_out(l) * s.size_after(l) * s.size_after(l);
+}
+constexpr size_t cmax(size_t a, size_t b) { return a > b ? a : b; }
+constexpr size_t cmin(size_t a, size_t b) { return a < b ? a : b; }
+
+// Largest packing panels any product of this network needs (m*k for A, k*n for B), capped.
+struct GemmPanels {
+  size_t a, b;
+};
+constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learning) {
+  size_t a = 0, b = 0;
+  for (int l = 0; l < CnnShape::kConvLayers; ++l) {
+    const Conv2dDims d = conv_dims(s, l, batch);
+    const size_t m = d.col_cols(), k = d.col_rows(), o = d.out_c;
+    a = cmax(a, m * k), b = cmax(b, k * o);  // forward
+    if (learning) {
+      a = cmax(a, k * m), b = cmax(b, m * o);  // dW = col^T dout
+      a = cmax(a, m * o), b = cmax(b, o * k);  // dcol = dout W^T
+    }
+  }
+  const size_t lin[2][2] = {{s.flat(), s.hidden}, {s.head_in(), s.actions}};
+  for (const auto& io : lin) {
+    const size_t in = io[0], out = io[1], n = batch;
+    a = cmax(a, out * in), b = cmax(b, in * n);
+    if (learning) {
+      a = cmax(a, in * n), b = cmax(b, n * out);
+      a = cmax(a, in * out), b = cmax(b, out * n);
+    }
+  }
+  return GemmPanels{cmin(a, kGemmPanelCapFloats), cmin(b, kGemmPanelCapFloats)};
+}
+
+// Activations and scratch for batches of up to `batch` frames. Acting (learning = false)
+// keeps one im2col buffer for all layers; learning keeps each layer's im2col and conv output
+// for backward and adds the gradient buffers.
+struct CnnWorkspace {
+  uint32_t capacity = 0;
+  bool learning = false;
+  float* x0 = nullptr;        // input [C][N][H][W], pixels/255
+  float* col[3] = {};         // im2col of each conv layer
+  float* act[3] = {};         // conv outputs after ReLU, [C][N][H][W]
+  float* flat = nullptr;      // [N][flat]
+  float* z = nullptr;         // [N][hidden + extra]: last hidden layer (after ReLU), then the features
+  float* q = nullptr;         // [N][actions]
+  float* dq = nullptr;        // learning only, from here on
+  float* dz = nullptr;
+  float* dflat = nullptr;
+  float* dact[3] = {};
+  float* dcol = nullptr;
+  GemmScratch gemm;
+
+  static constexpr size_t col_floats(const CnnShape& s, uint32_t batch) {
+    size_t m = 0;
+    for (int l = 0; l < CnnShape::kConvLayers; ++l) m = cmax(m, conv_dims(s, l, batch).col_floats());
+    return m;
+  }
+  // Exact floats of every buffer, in allocation order (see arena_bytes / init).
+  static constexpr size_t activation_floats(const CnnShape& s, uint32_t batch, bool learning) {
+    size_t f = static_cast<size_t>(batch) * s.input_floats();
+    for (int l = 0; l < 3; ++l) f += learning ? conv_dims(s, l, batch).col_floats() : 0;
+    if (!learning) f += col_floats(s, batch);
+    for (int l = 0; l < 3; ++l) f += conv_out_floats(s, l, batch);
+    f += static_cast<size_t>(batch) * (s.flat() + s.head_in() + s.actions);
+    if (learning) {
+      f += static_cast<size_t>(batch) * (s.actions + s.head_in() + s.flat());
+      for (int l = 0; l < 3; ++l) f += conv_out_floats(s, l, batch);
+      f += cmax(conv_dims(s, 1, batch).col_floats(), conv_dims(s, 2, batch).col_floats());
+    }
+    return f;
+  }
+  static constexpr int buffer_count(bool learning) { return learning ? 17 : 8; }
+  // Arena bytes init() needs, alignment slack included.
+  static constexpr size_t arena_bytes(const CnnShape& s, uint32_t batch, bool learning) {
+    const GemmPanels p = gemm_panels(s, batch, learning);
+    return activation_floats(s, batch, learning) * sizeof(float) +
+           static_cast<size_t>(buffer_count(learning)) * (Arena::kDefaultAlign - 1) +
+           GemmScratch::arena_bytes(p.a, p.b);
+  }
+
+  Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena);
+};
+
+// Parameter tensor t inside a block.
+inline float* cnn_tensor(const CnnShape& s, float* block, int t) { return block + s.tensor_offset(t); }
+inline const float* cnn_tensor(const CnnShape& s, const float* block, int t) { return block + s.tensor_offset(t); }
+
+// PyTorch's default initialisation (kaiming_uniform(a=sqrt(5)) for weights and the matching
+// bias rule): every value uniform in [-1/sqrt(fan_in), 1/sqrt(fan_in)), drawn in state_dict
+// order as (2u - 1) * bound with u = rng.uniform(); padding set to zero.
+// tools/reference/make_cnn_reference.py reproduces these bits exactly.
+void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng);
+
+// Converts `n` frames (each H x W x C uint8, HWC as a camera delivers) to ws.x0 (pixels/255, CNHW).
+void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0);
+
+// Forward of n <= ws.capacity inputs already in ws.x0; `extra` is [n][s.extra] (nullptr if
+// s.extra == 0). Results: ws.q [n][actions], hidden layer in ws.z (row stride head_in()).
+void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws);
+// Backward of the last forward (same n) from ws.dq; overwrites `grads` (same layout as params).
+void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads);
+
+}  // namespace nn
+}  // namespace sf

@@ -1,0 +1,31 @@
+// Adam (Kingma & Ba 2015, PyTorch's formulation) and gradient-norm clipping over flat
+// parameter / gradient / moment blocks of the same layout.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace sf {
+namespace nn {
+
+struct AdamConfig {
+  float lr = 1e-3f;  // SPEC section 3: 0.001, no decay
+  float beta1 = 0.9f;
+  float beta2 = 0.999f;
+  float eps = 1e-8f;
+};
+
+// One Adam step t (1-based, after increment) with gradients scaled by `grad_scale` (the
+// clipping factor, fused here to save a pass over memory):
+//   g = scale * grad; m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2
+//   p -= (lr / (1 - b1^t)) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)        (torch.optim.Adam)
+void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
+                   float* v, size_t n);
+
+// L2 norm of a gradient block (fixed summation order: deterministic).
+float grad_norm_f32(const float* grads, size_t n);
+// torch.nn.utils.clip_grad_norm_'s factor: min(1, max_norm / (norm + 1e-6)).
+float clip_scale(float norm, float max_norm);
+
+}  // namespace nn
+}  // namespace sf

@@ -1,0 +1,163 @@
+// DQN learner (Mnih et al. 2015) with the SPEC section 3 defaults: replay of 50,000
+// transitions, Adam 1e-3, batch 32, gamma 0.99, Huber loss on the taken action's Q,
+// gradient-norm clip 10, learning starts after 1,000 steps, one gradient step every 4
+// environment steps, hard target copy every 1,000 steps, epsilon 1.0 -> 0.05 linearly,
+// double DQN optional. All memory comes from one Arena at init (arena_bytes() says exactly
+// how much); act/observe/train never allocate.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "slowfeat/core/arena.h"
+#include "slowfeat/core/blob.h"
+#include "slowfeat/core/rng.h"
+#include "slowfeat/core/status.h"
+#include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/optim.h"
+#include "slowfeat/nn/parallel.h"
+#include "slowfeat/rl/replay.h"
+
+namespace sf {
+namespace rl {
+
+struct DqnConfig {
+  uint32_t replay_capacity = 50000;
+  uint32_t batch = 32;
+  float gamma = 0.99f;
+  nn::AdamConfig adam{};
+  float huber_delta = 1.0f;
+  float grad_clip_norm = 10.0f;      // <= 0 disables clipping
+  uint64_t learning_starts = 1000;   // environment steps before the first gradient step
+  uint32_t train_every = 4;          // environment steps per gradient step
+  uint64_t target_update_every = 1000;
+  float epsilon_start = 1.0f;
+  float epsilon_end = 0.05f;
+  uint64_t epsilon_decay_steps = 1;  // set to 25% of the run's environment steps
+  float eval_epsilon = 0.05f;
+  bool double_dqn = false;
+  uint32_t tasks = 1;                // split of one train step (1 or 2; 2 = both host cores)
+};
+
+constexpr size_t kDqnCounterCount = 4;
+
+class DqnAgent {
+ public:
+  static constexpr uint32_t per_task(const DqnConfig& c) { return (c.batch + c.tasks - 1) / c.tasks; }
+  // Learner memory, excluding the replay buffer: online, target, gradient (one per task) and
+  // the two Adam moment blocks.
+  static constexpr size_t learner_param_bytes(const nn::CnnShape& s, const DqnConfig& c) {
+    return (4 + static_cast<size_t>(c.tasks)) * Arena::worst_case_bytes(s.param_bytes());
+  }
+  static constexpr size_t workspace_bytes(const nn::CnnShape& s, const DqnConfig& c) {
+    const uint32_t b = per_task(c);
+    return c.tasks * (nn::CnnWorkspace::arena_bytes(s, b, true) + nn::CnnWorkspace::arena_bytes(s, b, false)) +
+           2 * Arena::worst_case_bytes(c.batch * sizeof(void*)) +
+           2 * Arena::worst_case_bytes(static_cast<size_t>(c.batch) * s.extra * sizeof(float)) +
+           2 * Arena::worst_case_bytes(c.batch * sizeof(float)) +
+           3 * Arena::worst_case_bytes(c.batch * sizeof(uint32_t)) + Arena::worst_case_bytes(2 * sizeof(double));
+  }
+  static constexpr size_t arena_bytes(const nn::CnnShape& s, const DqnConfig& c) {
+    return learner_param_bytes(s, c) + workspace_bytes(s, c) +
+           ReplayBuffer::arena_bytes(c.replay_capacity, s.frame_bytes(), s.extra);
+  }
+  // Size of a learner checkpoint blob (with or without the replay buffer).
+  static constexpr size_t state_blob_bytes(const nn::CnnShape& s, const DqnConfig& c, bool with_replay) {
+    size_t r = blob_record_bytes(8 * sizeof(uint32_t)) + 4 * blob_record_bytes(s.param_bytes()) +
+               blob_record_bytes(kDqnCounterCount * sizeof(uint64_t)) + blob_record_bytes(4 * sizeof(uint64_t));
+    if (with_replay) {
+      const size_t slots = ReplayBuffer::slots_for(c.replay_capacity);
+      r += blob_record_bytes(slots * s.frame_bytes()) + blob_record_bytes(slots * sizeof(float)) +
+           blob_record_bytes(slots * sizeof(uint32_t)) + blob_record_bytes(slots) + blob_record_bytes(3 * sizeof(uint64_t));
+      if (s.extra) r += blob_record_bytes(slots * sizeof(float) * s.extra);
+    }
+    return blob_bytes_for(r);
+  }
+
+  // `init_rng` draws the initial weights; `rng` (copied) drives exploration and sampling.
+  // `parallel` must outlive the agent and offer config.tasks workers (nullptr: serial).
+  Status init(const nn::CnnShape& shape, const DqnConfig& config, Arena& arena, Pcg32& init_rng, const Pcg32& rng,
+              nn::ParallelFor* parallel = nullptr);
+
+  // Action for the training policy (epsilon from the schedule at the current step).
+  uint32_t act(const uint8_t* frame, const float* extra);
+  // Action with a given epsilon (evaluation uses config.eval_epsilon; 0 = greedy).
+  uint32_t act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon);
+  // Greedy action; q (if not null) receives the Q-values [actions].
+  uint32_t greedy(const uint8_t* frame, const float* extra, float* q = nullptr);
+
+  // Episode bookkeeping: the first observation, then one observe() per environment step.
+  // A time-limit truncation needs nothing special (the next begin_episode ends the episode;
+  // targets bootstrap through it); `terminated` stops bootstrapping.
+  void begin_episode(const uint8_t* frame, const float* extra);
+  void observe(uint32_t action, float reward, const uint8_t* next_frame, const float* next_extra, bool terminated);
+
+  // One gradient step on a sampled batch (observe() calls it on schedule). Returns the loss.
+  float train_step();
+  void update_target();
+
+  float epsilon() const { return schedule_.at(env_steps_); }
+  uint64_t env_steps() const { return env_steps_; }
+  uint64_t grad_steps() const { return grad_steps_; }
+  uint64_t episodes() const { return episodes_; }
+  float last_loss() const { return last_loss_; }
+  float last_grad_norm() const { return last_grad_norm_; }
+  const nn::CnnShape& shape() const { return shape_; }
+  const DqnConfig& config() const { return config_; }
+  float* online() { return online_; }
+  const float* online() const { return online_; }
+  const float* target() const { return target_; }
+  ReplayBuffer& replay() { return replay_; }
+
+  // Whole learner state in the versioned blob format (kind "dqn-learner"): network, target,
+  // Adam moments, counters, RNG state and, optionally, the replay buffer.
+  Result<size_t> save(Span<uint8_t> out, bool with_replay) const;
+  // Restores a state saved by an agent of the same shape and replay capacity.
+  Status load(Span<const uint8_t> blob);
+
+ private:
+  struct Task {
+    nn::CnnWorkspace learn;
+    nn::CnnWorkspace act;
+    float* grads = nullptr;
+    double loss = 0.0;
+  };
+  static void run_task(void* self, uint32_t task);
+  static void run_reduce(void* self, uint32_t task);
+  static void run_adam(void* self, uint32_t task);
+  void train_rows(uint32_t task);
+
+  nn::CnnShape shape_{};
+  DqnConfig config_{};
+  EpsilonSchedule schedule_{};
+  nn::SerialFor serial_;
+  nn::ParallelFor* parallel_ = nullptr;
+  Task tasks_[2];
+  float* online_ = nullptr;
+  float* target_ = nullptr;
+  float* adam_m_ = nullptr;
+  float* adam_v_ = nullptr;
+  ReplayBuffer replay_;
+  Pcg32 rng_;
+  // Per-batch scratch.
+  const uint8_t** frames_ = nullptr;
+  const uint8_t** next_frames_ = nullptr;
+  float* extras_ = nullptr;
+  float* next_extras_ = nullptr;
+  float* y_ = nullptr;         // rewards, then targets
+  float* not_done_ = nullptr;  // 0 at termination (no bootstrap), else 1
+  uint32_t* slots_ = nullptr;
+  uint32_t* actions_ = nullptr;
+  uint32_t* best_ = nullptr;   // double DQN: argmax of the online net on s'
+  double* partial_norm_ = nullptr;
+  float grad_scale_ = 1.0f;
+  uint64_t env_steps_ = 0;
+  uint64_t grad_steps_ = 0;
+  uint64_t adam_t_ = 0;
+  uint64_t episodes_ = 0;
+  float last_loss_ = 0.0f;
+  float last_grad_norm_ = 0.0f;
+};
+
+}  // namespace rl
+}  // namespace sf

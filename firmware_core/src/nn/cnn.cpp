@@ -1,0 +1,129 @@
+#include "slowfeat/nn/cnn.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace sf {
+namespace nn {
+
+namespace {
+
+const char* const kTensorNames[CnnShape::kTensors] = {"0.weight", "0.bias", "2.weight", "2.bias", "4.weight",
+                                                      "4.bias",   "7.weight", "7.bias", "9.weight", "9.bias"};
+
+float* take(Arena& arena, size_t floats) { return arena.allocate_array<float>(floats).data(); }
+
+uint32_t fan_in(const CnnShape& s, int t) {
+  const int layer = t / 2;
+  if (layer < 3) return s.conv_in(layer) * CnnShape::kKernel * CnnShape::kKernel;
+  return layer == 3 ? s.flat() : s.head_in();
+}
+
+}  // namespace
+
+const char* cnn_tensor_name(int t) { return t >= 0 && t < CnnShape::kTensors ? kTensorNames[t] : ""; }
+
+Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& arena) {
+  capacity = batch;
+  learning = learn;
+  x0 = take(arena, static_cast<size_t>(batch) * s.input_floats());
+  bool ok = x0 != nullptr;
+  if (learn) {
+    for (int l = 0; l < 3; ++l) ok = (col[l] = take(arena, conv_dims(s, l, batch).col_floats())) != nullptr && ok;
+  } else {
+    col[0] = col[1] = col[2] = take(arena, col_floats(s, batch));
+    ok = ok && col[0] != nullptr;
+  }
+  for (int l = 0; l < 3; ++l) ok = (act[l] = take(arena, conv_out_floats(s, l, batch))) != nullptr && ok;
+  ok = (flat = take(arena, static_cast<size_t>(batch) * s.flat())) != nullptr && ok;
+  ok = (z = take(arena, static_cast<size_t>(batch) * s.head_in())) != nullptr && ok;
+  ok = (q = take(arena, static_cast<size_t>(batch) * s.actions)) != nullptr && ok;
+  if (learn) {
+    ok = (dq = take(arena, static_cast<size_t>(batch) * s.actions)) != nullptr && ok;
+    ok = (dz = take(arena, static_cast<size_t>(batch) * s.head_in())) != nullptr && ok;
+    ok = (dflat = take(arena, static_cast<size_t>(batch) * s.flat())) != nullptr && ok;
+    for (int l = 0; l < 3; ++l) ok = (dact[l] = take(arena, conv_out_floats(s, l, batch))) != nullptr && ok;
+    ok = (dcol = take(arena, cmax(conv_dims(s, 1, batch).col_floats(), conv_dims(s, 2, batch).col_floats()))) !=
+             nullptr && ok;
+  }
+  if (!ok) return Status(StatusCode::kOutOfMemory, "cnn workspace: arena too small");
+  const GemmPanels p = gemm_panels(s, batch, learn);
+  return gemm.init(arena, p.a, p.b);
+}
+
+void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng) {
+  std::memset(block, 0, s.param_bytes());
+  for (int t = 0; t < CnnShape::kTensors; ++t) {
+    const float bound = 1.0f / std::sqrt(static_cast<float>(fan_in(s, t)));
+    float* p = cnn_tensor(s, block, t);
+    const size_t n = s.tensor_count(t);
+    for (size_t i = 0; i < n; ++i) {
+      // 2u - 1 is exact in float, so this is one rounding whatever the compiler contracts.
+      const float centred = 2.0f * rng.uniform() - 1.0f;
+      p[i] = centred * bound;
+    }
+  }
+}
+
+void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0) {
+  const uint32_t pixels = s.frame_pixels(), c_n = s.in_channels;
+  const float scale = 1.0f / 255.0f;
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint8_t* f = frames[i];
+    for (uint32_t c = 0; c < c_n; ++c) {
+      float* dst = x0 + (static_cast<size_t>(c) * n + i) * pixels;
+      for (uint32_t p = 0; p < pixels; ++p) dst[p] = static_cast<float>(f[static_cast<size_t>(p) * c_n + c]) * scale;
+    }
+  }
+}
+
+void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws) {
+  const float* in = ws.x0;
+  for (int l = 0; l < 3; ++l) {
+    const Conv2dDims d = conv_dims(s, l, n);
+    conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), cnn_tensor(s, params, 2 * l + 1), ws.col[l], ws.act[l],
+                       ws.gemm);
+    relu_f32_forward(ws.act[l], d.out_floats());
+    in = ws.act[l];
+  }
+  // [C][N][HW] -> [N][C*HW] (PyTorch's flatten order of NCHW).
+  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
+  for (uint32_t c = 0; c < c3; ++c)
+    for (uint32_t i = 0; i < n; ++i)
+      std::memcpy(ws.flat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw,
+                  ws.act[2] + (static_cast<size_t>(c) * n + i) * hw, sizeof(float) * hw);
+  const uint32_t ld = s.head_in();
+  linear_f32_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6),
+                     cnn_tensor(s, params, 7), ws.z, ws.gemm);
+  for (uint32_t i = 0; i < n; ++i) {
+    float* row = ws.z + static_cast<size_t>(i) * ld;
+    relu_f32_forward(row, s.hidden);
+    if (s.extra) std::memcpy(row + s.hidden, extra + static_cast<size_t>(i) * s.extra, sizeof(float) * s.extra);
+  }
+  linear_f32_forward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), cnn_tensor(s, params, 9),
+                     ws.q, ws.gemm);
+}
+
+void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads) {
+  const uint32_t ld = s.head_in();
+  linear_f32_backward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), ws.dq,
+                      cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm);
+  for (uint32_t i = 0; i < n; ++i)
+    relu_f32_backward(ws.z + static_cast<size_t>(i) * ld, ws.dz + static_cast<size_t>(i) * ld, s.hidden);
+  linear_f32_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6), ws.dz,
+                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm);
+  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
+  for (uint32_t c = 0; c < c3; ++c)
+    for (uint32_t i = 0; i < n; ++i)
+      std::memcpy(ws.dact[2] + (static_cast<size_t>(c) * n + i) * hw,
+                  ws.dflat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw, sizeof(float) * hw);
+  for (int l = 2; l >= 0; --l) {
+    const Conv2dDims d = conv_dims(s, l, n);
+    relu_f32_backward(ws.act[l], ws.dact[l], d.out_floats());
+    conv2d_f32_backward(d, ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l], cnn_tensor(s, grads, 2 * l),
+                        cnn_tensor(s, grads, 2 * l + 1), ws.dcol, l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm);
+  }
+}
+
+}  // namespace nn
+}  // namespace sf

@@ -1,0 +1,86 @@
+#include "slowfeat/nn/gemm.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "eigen_nn.h"
+
+namespace sf {
+namespace nn {
+
+namespace {
+
+using Eigen::Index;
+namespace ei = Eigen::internal;
+
+Index round_down(Index v, Index multiple) { return v >= multiple ? v / multiple * multiple : (v > 0 ? v : 1); }
+
+// level3_blocking whose panels point into our scratch. Sizes follow Eigen's cache-based
+// heuristic, clamped to the scratch capacity (so results and speed match Eigen's product).
+class ScratchBlocking : public ei::level3_blocking<float, float> {
+ public:
+  ScratchBlocking(Index m, Index n, Index k, GemmScratch& s) {
+    Index kc = k, mc = m, nc = n;
+    ei::computeProductBlockingSizes<float, float, 1>(kc, mc, nc, Index(1));
+    // Clamp to capacity: shrink mc, then nc, keeping multiples of the register block.
+    const Index a_cap = static_cast<Index>(s.a_floats), b_cap = static_cast<Index>(s.b_floats);
+    if (kc > a_cap) kc = a_cap;
+    if (kc > b_cap) kc = b_cap;
+    if (mc * kc > a_cap) mc = round_down(a_cap / kc, 16);
+    if (kc * nc > b_cap) nc = round_down(b_cap / kc, 4);
+    m_kc = kc;
+    m_mc = mc;
+    m_nc = nc;
+    m_blockA = s.block_a;
+    m_blockB = s.block_b;
+  }
+};
+
+template <int LhsOrder, int RhsOrder>
+void run(Index m, Index n, Index k, const float* a, Index lda, const float* b, Index ldb, float* c, Index ldc,
+         GemmScratch& s) {
+  ScratchBlocking blocking(m, n, k, s);
+  ei::general_matrix_matrix_product<Index, float, LhsOrder, false, float, RhsOrder, false, Eigen::ColMajor, 1>::run(
+      m, n, k, a, lda, b, ldb, c, 1, ldc, 1.0f, blocking, nullptr);
+}
+
+}  // namespace
+
+Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap) {
+  block_a = arena.allocate_array<float>(a_cap).data();
+  block_b = arena.allocate_array<float>(b_cap).data();
+  if (block_a == nullptr || block_b == nullptr) return Status(StatusCode::kOutOfMemory, "gemm scratch: arena too small");
+  a_floats = a_cap;
+  b_floats = b_cap;
+  return Status::ok();
+}
+
+void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
+              uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch& s) {
+  if (!accumulate) {
+    for (uint32_t j = 0; j < n; ++j) std::memset(c + static_cast<size_t>(j) * ldc, 0, sizeof(float) * m);
+  }
+  if (m == 0 || n == 0 || k == 0) return;
+  // n == 1 (batch-1 inference through a linear layer): a matrix-vector product. Eigen's GEMV
+  // needs no panels and streams the matrix once.
+  if (n == 1 && op_b == Op::kN) {
+    Eigen::Map<Eigen::VectorXf> y(c, m);
+    Eigen::Map<const Eigen::VectorXf> x(b, k);
+    if (op_a == Op::kN) {
+      Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>> A(a, m, k, Eigen::OuterStride<>(lda));
+      y.noalias() += A * x;
+    } else {
+      Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>> At(a, k, m, Eigen::OuterStride<>(lda));
+      y.noalias() += At.transpose() * x;
+    }
+    return;
+  }
+  const bool ta = op_a == Op::kT, tb = op_b == Op::kT;
+  if (!ta && !tb) run<Eigen::ColMajor, Eigen::ColMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
+  else if (ta && !tb) run<Eigen::RowMajor, Eigen::ColMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
+  else if (!ta && tb) run<Eigen::ColMajor, Eigen::RowMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
+  else run<Eigen::RowMajor, Eigen::RowMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
+}
+
+}  // namespace nn
+}  // namespace sf

@@ -1,0 +1,43 @@
+#include "slowfeat/nn/optim.h"
+
+#include <cmath>
+
+namespace sf {
+namespace nn {
+
+void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
+                   float* v, size_t n) {
+  const double bc1 = 1.0 - std::pow(static_cast<double>(c.beta1), static_cast<double>(t));
+  const double bc2 = 1.0 - std::pow(static_cast<double>(c.beta2), static_cast<double>(t));
+  const float step = static_cast<float>(c.lr / bc1);
+  const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
+  const float b1 = c.beta1, b2 = c.beta2, a1 = 1.0f - c.beta1, a2 = 1.0f - c.beta2, eps = c.eps;
+  for (size_t i = 0; i < n; ++i) {
+    const float g = grads[i] * grad_scale;
+    const float mi = b1 * m[i] + a1 * g;
+    const float vi = b2 * v[i] + a2 * g * g;
+    m[i] = mi;
+    v[i] = vi;
+    params[i] -= step * mi / (std::sqrt(vi) * inv_sqrt_bc2 + eps);
+  }
+}
+
+float grad_norm_f32(const float* g, size_t n) {
+  // 16 independent partial sums: vectorisable without reassociation, and in a fixed order.
+  float acc[16] = {};
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int j = 0; j < 16; ++j) acc[j] += g[i + j] * g[i + j];
+  double total = 0.0;
+  for (; i < n; ++i) total += static_cast<double>(g[i]) * g[i];
+  for (float a : acc) total += a;
+  return static_cast<float>(std::sqrt(total));
+}
+
+float clip_scale(float norm, float max_norm) {
+  const float s = max_norm / (norm + 1e-6f);
+  return s < 1.0f ? s : 1.0f;
+}
+
+}  // namespace nn
+}  // namespace sf

@@ -1,0 +1,303 @@
+#include "slowfeat/rl/dqn.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace sf {
+namespace rl {
+
+namespace {
+
+constexpr const char* kKind = "dqn-learner";
+
+uint32_t argmax(const float* q, uint32_t n) {
+  uint32_t best = 0;
+  for (uint32_t i = 1; i < n; ++i)
+    if (q[i] > q[best]) best = i;
+  return best;
+}
+
+// Contiguous share [begin, end) of `total` items for task t of `tasks`.
+void share(size_t total, uint32_t t, uint32_t tasks, size_t& begin, size_t& end) {
+  const size_t chunk = (total / tasks + 15u) & ~static_cast<size_t>(15u);
+  begin = chunk * t < total ? chunk * t : total;
+  end = t + 1 == tasks ? total : (begin + chunk < total ? begin + chunk : total);
+}
+
+}  // namespace
+
+Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena& arena, Pcg32& init_rng,
+                      const Pcg32& rng, nn::ParallelFor* parallel) {
+  if (config.tasks < 1 || config.tasks > 2 || config.batch < config.tasks || config.train_every < 1 ||
+      config.target_update_every < 1)
+    return Status(StatusCode::kInvalidArgument, "dqn: tasks must be 1 or 2 (<= batch), periods >= 1");
+  shape_ = shape;
+  config_ = config;
+  schedule_ = EpsilonSchedule{config.epsilon_start, config.epsilon_end,
+                              config.epsilon_decay_steps ? config.epsilon_decay_steps : 1};
+  parallel_ = parallel ? parallel : &serial_;
+  if (config.tasks > 1 && parallel_->workers() < config.tasks)
+    return Status(StatusCode::kInvalidArgument, "dqn: config.tasks exceeds the workers of the ParallelFor");
+  rng_ = rng;
+  const size_t pf = shape.param_floats();
+  online_ = arena.allocate_array<float>(pf).data();
+  target_ = arena.allocate_array<float>(pf).data();
+  adam_m_ = arena.allocate_array<float>(pf).data();
+  adam_v_ = arena.allocate_array<float>(pf).data();
+  if (!online_ || !target_ || !adam_m_ || !adam_v_) return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
+  const uint32_t b = per_task(config);
+  for (uint32_t t = 0; t < config.tasks; ++t) {
+    tasks_[t].grads = arena.allocate_array<float>(pf).data();
+    if (!tasks_[t].grads) return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
+    std::memset(tasks_[t].grads, 0, pf * sizeof(float));
+    SF_RETURN_IF_ERROR(tasks_[t].learn.init(shape, b, true, arena));
+    SF_RETURN_IF_ERROR(tasks_[t].act.init(shape, b, false, arena));
+  }
+  frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
+  next_frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
+  extras_ = arena.allocate_array<float>(static_cast<size_t>(config.batch) * shape.extra).data();
+  next_extras_ = arena.allocate_array<float>(static_cast<size_t>(config.batch) * shape.extra).data();
+  y_ = arena.allocate_array<float>(config.batch).data();
+  not_done_ = arena.allocate_array<float>(config.batch).data();
+  slots_ = arena.allocate_array<uint32_t>(config.batch).data();
+  actions_ = arena.allocate_array<uint32_t>(config.batch).data();
+  best_ = arena.allocate_array<uint32_t>(config.batch).data();
+  partial_norm_ = arena.allocate_array<double>(2).data();
+  if (!frames_ || !next_frames_ || !y_ || !not_done_ || !slots_ || !actions_ || !best_ || !partial_norm_ ||
+      (shape.extra && (!extras_ || !next_extras_)))
+    return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
+  SF_RETURN_IF_ERROR(replay_.init(config.replay_capacity, shape.frame_bytes(), shape.extra, arena));
+  nn::cnn_init_params(shape, online_, init_rng);
+  std::memcpy(target_, online_, shape.param_bytes());
+  std::memset(adam_m_, 0, shape.param_bytes());
+  std::memset(adam_v_, 0, shape.param_bytes());
+  env_steps_ = grad_steps_ = adam_t_ = episodes_ = 0;
+  return Status::ok();
+}
+
+uint32_t DqnAgent::greedy(const uint8_t* frame, const float* extra, float* q) {
+  nn::CnnWorkspace& ws = tasks_[0].act;
+  nn::cnn_load_frames(shape_, &frame, 1, ws.x0);
+  nn::cnn_forward(shape_, online_, 1, extra, ws);
+  if (q) std::memcpy(q, ws.q, sizeof(float) * shape_.actions);
+  return argmax(ws.q, shape_.actions);
+}
+
+uint32_t DqnAgent::act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon) {
+  // One uniform draw per decision whatever the outcome, so the stream stays aligned.
+  if (rng_.uniform() < epsilon) return rng_.below(shape_.actions);
+  return greedy(frame, extra);
+}
+
+uint32_t DqnAgent::act(const uint8_t* frame, const float* extra) { return act_with_epsilon(frame, extra, epsilon()); }
+
+void DqnAgent::begin_episode(const uint8_t* frame, const float* extra) {
+  replay_.begin_episode(frame, extra);
+  ++episodes_;
+}
+
+void DqnAgent::observe(uint32_t action, float reward, const uint8_t* next_frame, const float* next_extra,
+                       bool terminated) {
+  replay_.add_step(action, reward, terminated, next_frame, next_extra);
+  ++env_steps_;
+  if (env_steps_ >= config_.learning_starts && env_steps_ % config_.train_every == 0 && replay_.size() > 0)
+    train_step();
+  if (env_steps_ % config_.target_update_every == 0) update_target();
+}
+
+void DqnAgent::update_target() { std::memcpy(target_, online_, shape_.param_bytes()); }
+
+void DqnAgent::run_task(void* self, uint32_t task) { static_cast<DqnAgent*>(self)->train_rows(task); }
+
+void DqnAgent::train_rows(uint32_t t) {
+  Task& task = tasks_[t];
+  const uint32_t b = per_task(config_);
+  const uint32_t row0 = t * b;
+  const uint32_t n = row0 + b <= config_.batch ? b : config_.batch - row0;
+  const uint32_t a_n = shape_.actions, k = shape_.extra;
+  const float* ex = k ? extras_ + static_cast<size_t>(row0) * k : nullptr;
+  const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
+  // Targets: y = r + gamma * max_a Q_target(s', a) (double DQN: Q_target(s', argmax_a Q(s', a))),
+  // without bootstrap at termination (truncated transitions do bootstrap).
+  nn::cnn_load_frames(shape_, next_frames_ + row0, n, task.act.x0);
+  if (config_.double_dqn) {
+    nn::cnn_forward(shape_, online_, n, next_ex, task.act);
+    for (uint32_t i = 0; i < n; ++i) best_[row0 + i] = argmax(task.act.q + static_cast<size_t>(i) * a_n, a_n);
+  }
+  nn::cnn_forward(shape_, target_, n, next_ex, task.act);
+  for (uint32_t i = 0; i < n; ++i) {
+    const float* q = task.act.q + static_cast<size_t>(i) * a_n;
+    const float next = q[config_.double_dqn ? best_[row0 + i] : argmax(q, a_n)];
+    y_[row0 + i] += config_.gamma * not_done_[row0 + i] * next;
+  }
+  // Online forward; Huber loss on the taken action's Q, averaged over the whole batch.
+  nn::cnn_load_frames(shape_, frames_ + row0, n, task.learn.x0);
+  nn::cnn_forward(shape_, online_, n, ex, task.learn);
+  std::memset(task.learn.dq, 0, sizeof(float) * n * a_n);
+  double loss = 0.0;
+  for (uint32_t i = 0; i < n; ++i) {
+    const float pred = task.learn.q[static_cast<size_t>(i) * a_n + actions_[row0 + i]];
+    const float target = y_[row0 + i];
+    loss += static_cast<double>(nn::huber_f32_forward(&pred, &target, 1, config_.huber_delta));
+    float g;
+    nn::huber_f32_backward(&pred, &target, 1, config_.huber_delta, &g);
+    task.learn.dq[static_cast<size_t>(i) * a_n + actions_[row0 + i]] = g / static_cast<float>(config_.batch);
+  }
+  task.loss = loss;
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads);
+}
+
+// Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
+// share's squared norm.
+void DqnAgent::run_reduce(void* self, uint32_t t) {
+  DqnAgent& a = *static_cast<DqnAgent*>(self);
+  size_t begin, end;
+  share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
+  float* g = a.tasks_[0].grads;
+  for (uint32_t other = 1; other < a.config_.tasks; ++other) {
+    const float* h = a.tasks_[other].grads;
+    for (size_t i = begin; i < end; ++i) g[i] += h[i];
+  }
+  const float norm = nn::grad_norm_f32(g + begin, end - begin);
+  a.partial_norm_[t] = static_cast<double>(norm) * norm;
+}
+
+void DqnAgent::run_adam(void* self, uint32_t t) {
+  DqnAgent& a = *static_cast<DqnAgent*>(self);
+  size_t begin, end;
+  share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
+  nn::adam_f32_step(a.config_.adam, a.adam_t_, a.grad_scale_, a.online_ + begin, a.tasks_[0].grads + begin,
+                    a.adam_m_ + begin, a.adam_v_ + begin, end - begin);
+}
+
+float DqnAgent::train_step() {
+  // All random draws happen here, on the calling thread, before any work is split.
+  const uint32_t k = shape_.extra;
+  for (uint32_t i = 0; i < config_.batch; ++i) {
+    const uint32_t s = replay_.sample_index(rng_);
+    const Transition tr = replay_.get(s);
+    slots_[i] = s;
+    frames_[i] = tr.frame;
+    next_frames_[i] = tr.next_frame;
+    actions_[i] = tr.action;
+    y_[i] = tr.reward;
+    not_done_[i] = tr.terminated ? 0.0f : 1.0f;
+    if (k) {
+      std::memcpy(extras_ + static_cast<size_t>(i) * k, tr.extra, sizeof(float) * k);
+      std::memcpy(next_extras_ + static_cast<size_t>(i) * k, tr.next_extra, sizeof(float) * k);
+    }
+  }
+  const uint32_t tasks = config_.tasks;
+  parallel_->run(&DqnAgent::run_task, this, tasks);
+  parallel_->run(&DqnAgent::run_reduce, this, tasks);
+  double sq = 0.0, loss = 0.0;
+  for (uint32_t t = 0; t < tasks; ++t) {
+    sq += partial_norm_[t];
+    loss += tasks_[t].loss;
+  }
+  last_grad_norm_ = static_cast<float>(std::sqrt(sq));
+  grad_scale_ = config_.grad_clip_norm > 0.0f ? nn::clip_scale(last_grad_norm_, config_.grad_clip_norm) : 1.0f;
+  ++adam_t_;
+  parallel_->run(&DqnAgent::run_adam, this, tasks);
+  ++grad_steps_;
+  last_loss_ = static_cast<float>(loss / config_.batch);
+  return last_loss_;
+}
+
+Result<size_t> DqnAgent::save(Span<uint8_t> out, bool with_replay) const {
+  if (out.size() < state_blob_bytes(shape_, config_, with_replay))
+    return Status(StatusCode::kOutOfMemory, "dqn save: buffer smaller than state_blob_bytes()");
+  BlobWriter w(out, kKind);
+  const uint32_t sh[8] = {shape_.in_channels, shape_.in_size, shape_.conv1, shape_.conv2,
+                          shape_.conv3,       shape_.hidden,  shape_.extra, shape_.actions};
+  const uint32_t pf = static_cast<uint32_t>(shape_.param_floats());
+  (void)w.add("shape", DType::kU32, Shape(8), sh);
+  (void)w.add("online", DType::kF32, Shape(pf), online_);
+  (void)w.add("target", DType::kF32, Shape(pf), target_);
+  (void)w.add("adam.m", DType::kF32, Shape(pf), adam_m_);
+  (void)w.add("adam.v", DType::kF32, Shape(pf), adam_v_);
+  const uint64_t counters[kDqnCounterCount] = {env_steps_, grad_steps_, adam_t_, episodes_};
+  (void)w.add("counters", DType::kU64, Shape(kDqnCounterCount), counters);
+  const Pcg32State st = rng_.state();
+  uint32_t spare_bits;
+  std::memcpy(&spare_bits, &st.spare_normal, sizeof(spare_bits));
+  const uint64_t rng[4] = {st.state, st.increment, spare_bits, st.has_spare_normal};
+  (void)w.add("rng", DType::kU64, Shape(4), rng);
+  if (with_replay) {
+    const ReplayBuffer& r = replay_;
+    const uint32_t slots = static_cast<uint32_t>(r.slots());
+    (void)w.add("replay.frames", DType::kU8, Shape(slots, static_cast<uint32_t>(r.frame_bytes())), r.frames());
+    if (shape_.extra) (void)w.add("replay.extra", DType::kF32, Shape(slots, shape_.extra), r.extras());
+    (void)w.add("replay.reward", DType::kF32, Shape(slots), r.rewards());
+    (void)w.add("replay.action", DType::kU32, Shape(slots), r.actions());
+    (void)w.add("replay.flags", DType::kU8, Shape(slots), r.flags());
+    uint64_t cur[3];
+    r.cursor(cur);
+    (void)w.add("replay.cursor", DType::kU64, Shape(3), cur);
+  }
+  return w.finish();
+}
+
+Status DqnAgent::load(Span<const uint8_t> blob) {
+  const Result<BlobReader> opened = BlobReader::open(blob, kKind);
+  SF_RETURN_IF_ERROR(opened.status());
+  const BlobReader& r = opened.value();
+  uint32_t sh[8];
+  SF_RETURN_IF_ERROR(r.read("shape", DType::kU32, Shape(8), sh));
+  const uint32_t mine[8] = {shape_.in_channels, shape_.in_size, shape_.conv1, shape_.conv2,
+                            shape_.conv3,       shape_.hidden,  shape_.extra, shape_.actions};
+  if (std::memcmp(sh, mine, sizeof(sh)) != 0)
+    return Status(StatusCode::kShapeMismatch, "dqn load: checkpoint is for another network shape");
+  // Read everything into place only after every record is known to exist with the right
+  // shape, so a bad checkpoint leaves the agent unchanged.
+  const uint32_t pf = static_cast<uint32_t>(shape_.param_floats());
+  const char* const blocks[4] = {"online", "target", "adam.m", "adam.v"};
+  for (const char* name : blocks) {
+    const Result<BlobTensor> t = r.find(name);
+    SF_RETURN_IF_ERROR(t.status());
+    if (t.value().dtype != DType::kF32 || t.value().shape != Shape(pf))
+      return Status(StatusCode::kShapeMismatch, "dqn load: parameter block has the wrong size");
+  }
+  uint64_t counters[kDqnCounterCount], rng[4];
+  SF_RETURN_IF_ERROR(r.read("counters", DType::kU64, Shape(kDqnCounterCount), counters));
+  SF_RETURN_IF_ERROR(r.read("rng", DType::kU64, Shape(4), rng));
+  const bool with_replay = r.find("replay.cursor").is_ok();
+  const uint32_t slots = static_cast<uint32_t>(replay_.slots());
+  uint64_t cur[3] = {};
+  if (with_replay) {
+    SF_RETURN_IF_ERROR(r.read("replay.cursor", DType::kU64, Shape(3), cur));
+    const Result<BlobTensor> f = r.find("replay.frames");
+    SF_RETURN_IF_ERROR(f.status());
+    if (f.value().shape != Shape(slots, static_cast<uint32_t>(replay_.frame_bytes())))
+      return Status(StatusCode::kShapeMismatch, "dqn load: replay buffer has another capacity");
+  }
+  SF_RETURN_IF_ERROR(r.read("online", DType::kF32, Shape(pf), online_));
+  SF_RETURN_IF_ERROR(r.read("target", DType::kF32, Shape(pf), target_));
+  SF_RETURN_IF_ERROR(r.read("adam.m", DType::kF32, Shape(pf), adam_m_));
+  SF_RETURN_IF_ERROR(r.read("adam.v", DType::kF32, Shape(pf), adam_v_));
+  if (with_replay) {
+    SF_RETURN_IF_ERROR(r.read("replay.frames", DType::kU8, Shape(slots, static_cast<uint32_t>(replay_.frame_bytes())),
+                              replay_.frames()));
+    if (shape_.extra)
+      SF_RETURN_IF_ERROR(r.read("replay.extra", DType::kF32, Shape(slots, shape_.extra), replay_.extras()));
+    SF_RETURN_IF_ERROR(r.read("replay.reward", DType::kF32, Shape(slots), replay_.rewards()));
+    SF_RETURN_IF_ERROR(r.read("replay.action", DType::kU32, Shape(slots), replay_.actions()));
+    SF_RETURN_IF_ERROR(r.read("replay.flags", DType::kU8, Shape(slots), replay_.flags()));
+    SF_RETURN_IF_ERROR(replay_.set_cursor(cur));
+  }
+  env_steps_ = counters[0];
+  grad_steps_ = counters[1];
+  adam_t_ = counters[2];
+  episodes_ = counters[3];
+  Pcg32State st;
+  st.state = rng[0];
+  st.increment = rng[1];
+  const uint32_t spare_bits = static_cast<uint32_t>(rng[2]);
+  std::memcpy(&st.spare_normal, &spare_bits, sizeof(spare_bits));
+  st.has_spare_normal = static_cast<uint32_t>(rng[3]);
+  rng_.set_state(st);
+  return Status::ok();
+}
+
+}  // namespace rl
+}  // namespace sf
