@@ -33,6 +33,6 @@ set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: 
 
 # The Q-network and the DQN learner (docs/network.md).
 slowfeat_test(nn_test
-  SOURCES nn/cnn_golden_test.cpp
+  SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp
   LIBS firmware_core host_io)
 target_include_directories(nn_test PRIVATE nn)
