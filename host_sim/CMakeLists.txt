@@ -6,6 +6,13 @@ add_library(host_io STATIC
 target_include_directories(host_io PUBLIC include)
 target_link_libraries(host_io PRIVATE slowfeat_warnings)
 
+# Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
+add_library(host_net STATIC
+  src/net/thread_pool.cpp
+)
+target_include_directories(host_net PUBLIC include)
+target_link_libraries(host_net PUBLIC firmware_core host_io Threads::Threads PRIVATE slowfeat_warnings)
+
 configure_file(app/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_version.h @ONLY)
 
 # One file per subcommand; main.cpp wires them (see app/commands.h).

@@ -36,3 +36,7 @@ slowfeat_test(nn_test
   SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp
   LIBS firmware_core host_io)
 target_include_directories(nn_test PRIVATE nn)
+slowfeat_test(rl_test
+  SOURCES rl/dqn_test.cpp
+  LIBS firmware_core host_net)
+target_include_directories(rl_test PRIVATE nn rl)

@@ -70,6 +70,17 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
   const float scale = 1.0f / 255.0f;
   for (uint32_t i = 0; i < n; ++i) {
     const uint8_t* f = frames[i];
+    if (c_n == 3) {  // RGB: one pass over the interleaved frame into the three planes
+      float* r = x0 + (0 * static_cast<size_t>(n) + i) * pixels;
+      float* g = x0 + (1 * static_cast<size_t>(n) + i) * pixels;
+      float* b = x0 + (2 * static_cast<size_t>(n) + i) * pixels;
+      for (uint32_t p = 0; p < pixels; ++p) {
+        r[p] = static_cast<float>(f[3 * p]) * scale;
+        g[p] = static_cast<float>(f[3 * p + 1]) * scale;
+        b[p] = static_cast<float>(f[3 * p + 2]) * scale;
+      }
+      continue;
+    }
     for (uint32_t c = 0; c < c_n; ++c) {
       float* dst = x0 + (static_cast<size_t>(c) * n + i) * pixels;
       for (uint32_t p = 0; p < pixels; ++p) dst[p] = static_cast<float>(f[static_cast<size_t>(p) * c_n + c]) * scale;

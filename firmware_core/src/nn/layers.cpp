@@ -40,7 +40,14 @@ void im2col_f32(const Conv2dDims& d, const float* in, float* col) {
             // Index of input column iw = ow*stride + kw - pad in this row, >= 0 for ow >= lo.
             const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
             for (uint32_t ow = 0; ow < lo; ++ow) dst[ow] = 0.0f;
-            for (uint32_t ow = lo; ow < hi; ++ow) dst[ow] = src_plane[base + static_cast<int64_t>(ow) * d.stride];
+            const float* src = src_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const uint32_t count = hi - lo;
+            float* out = dst + lo;
+            if (d.stride == 2) {
+              for (uint32_t j = 0; j < count; ++j) out[j] = src[2 * j];
+            } else {
+              for (uint32_t j = 0; j < count; ++j) out[j] = src[static_cast<size_t>(j) * d.stride];
+            }
             for (uint32_t ow = hi; ow < ow_n; ++ow) dst[ow] = 0.0f;
           }
         }
@@ -66,7 +73,14 @@ void col2im_f32(const Conv2dDims& d, const float* col, float* din) {
             if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) continue;
             const float* src = row + (static_cast<size_t>(n) * oh_n + oh) * ow_n;
             const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
-            for (uint32_t ow = lo; ow < hi; ++ow) dst_plane[base + static_cast<int64_t>(ow) * d.stride] += src[ow];
+            float* dst = dst_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const float* from = src + lo;
+            const uint32_t count = hi - lo;
+            if (d.stride == 2) {
+              for (uint32_t j = 0; j < count; ++j) dst[2 * j] += from[j];
+            } else {
+              for (uint32_t j = 0; j < count; ++j) dst[static_cast<size_t>(j) * d.stride] += from[j];
+            }
           }
         }
       }

@@ -1,0 +1,242 @@
+// Replay buffer, epsilon schedule, learner checkpoints, the two-task split, and a learning
+// test on the pixel corridor (corridor.h).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "corridor.h"
+#include "nn_test_util.h"
+#include "slowfeat/host/thread_pool.h"
+#include "slowfeat/rl/dqn.h"
+
+namespace {
+
+using sf::rl::DqnAgent;
+using sf::rl::DqnConfig;
+using sf::rl::ReplayBuffer;
+using sf::test::Corridor;
+
+TEST(Replay, StoresEachFrameOnceAndLinksNextStates) {
+  sf::test::OwnedArena mem(ReplayBuffer::arena_bytes(6, 1, 1));
+  ReplayBuffer r;
+  ASSERT_TRUE(r.init(6, 1, 1, mem.arena).is_ok());
+  EXPECT_EQ(r.slots(), 7u);
+  uint8_t f = 0;
+  float e = 0.0f;
+  // Episode A: frames 10, 11, 12 (terminated); episode B: frames 20, 21 (truncated, open).
+  f = 10, e = 10.5f;
+  r.begin_episode(&f, &e);
+  f = 11, e = 11.5f;
+  r.add_step(1, 0.5f, false, &f, &e);
+  f = 12, e = 12.5f;
+  r.add_step(2, 1.0f, true, &f, &e);
+  f = 20, e = 20.5f;
+  r.begin_episode(&f, &e);
+  f = 21, e = 21.5f;
+  r.add_step(3, -1.0f, false, &f, &e);
+  EXPECT_EQ(r.size(), 3u);  // 5 frames stored for 3 transitions
+  const sf::rl::Transition t0 = r.get(0), t1 = r.get(1), t3 = r.get(3);
+  EXPECT_EQ(*t0.frame, 10);
+  EXPECT_EQ(*t0.next_frame, 11);
+  EXPECT_EQ(*t0.next_extra, 11.5f);
+  EXPECT_FALSE(t0.terminated);
+  EXPECT_EQ(*t1.next_frame, 12);
+  EXPECT_TRUE(t1.terminated);
+  EXPECT_EQ(t1.action, 2u);
+  EXPECT_EQ(*t3.frame, 20);
+  EXPECT_EQ(*t3.next_frame, 21);
+  // Sampling only returns slots with a transition (never 2 = episode end, 4 = newest).
+  sf::Pcg32 rng(3);
+  int hits[7] = {};
+  for (int i = 0; i < 3000; ++i) ++hits[r.sample_index(rng)];
+  EXPECT_EQ(hits[2] + hits[4] + hits[5] + hits[6], 0);
+  for (int s : {0, 1, 3}) EXPECT_NEAR(hits[s], 1000, 120);
+  // Wrap around: 5 more steps overwrite the oldest slots and their transitions.
+  for (uint8_t k = 0; k < 5; ++k) {
+    f = static_cast<uint8_t>(30 + k);
+    r.add_step(4, 0.0f, false, &f, &e);
+  }
+  EXPECT_EQ(r.size(), 6u);  // capacity
+  for (int i = 0; i < 500; ++i) {
+    const sf::rl::Transition t = r.get(r.sample_index(rng));
+    EXPECT_TRUE(*t.next_frame == *t.frame + 1 || (*t.frame == 21 && *t.next_frame == 30)) << int(*t.frame);
+  }
+}
+
+TEST(Epsilon, LinearThenConstant) {
+  const sf::rl::EpsilonSchedule e{1.0f, 0.05f, 100};
+  EXPECT_FLOAT_EQ(e.at(0), 1.0f);
+  EXPECT_FLOAT_EQ(e.at(50), 0.525f);
+  EXPECT_FLOAT_EQ(e.at(100), 0.05f);
+  EXPECT_FLOAT_EQ(e.at(100000), 0.05f);
+}
+
+// A smaller instance of the paper's architecture for the learning test (same layers and
+// input; 4/8/8 channels, 32 hidden units).
+constexpr sf::nn::CnnShape kTinyCnn{3, 64, 4, 8, 8, 32, 0, 9};
+
+DqnConfig small_config() {
+  DqnConfig c;
+  c.replay_capacity = 4000;
+  c.batch = 32;
+  c.gamma = 0.9f;
+  c.learning_starts = 300;
+  c.train_every = 1;
+  c.target_update_every = 200;
+  c.epsilon_decay_steps = 1500;
+  return c;
+}
+
+struct Learner {
+  Learner(const sf::nn::CnnShape& s, const DqnConfig& c, uint64_t seed, sf::nn::ParallelFor* pool = nullptr)
+      : mem(DqnAgent::arena_bytes(s, c)) {
+    sf::Pcg32 init(seed), rng(seed + 1);
+    EXPECT_TRUE(agent.init(s, c, mem.arena, init, rng, pool).is_ok());
+    EXPECT_LE(mem.arena.used(), DqnAgent::arena_bytes(s, c));
+  }
+  sf::test::OwnedArena mem;
+  DqnAgent agent;
+};
+
+// Runs `steps` environment steps of the training loop.
+void run(DqnAgent& agent, Corridor& env, sf::Pcg32& env_rng, uint64_t steps, bool& in_episode) {
+  for (uint64_t i = 0; i < steps; ++i) {
+    if (!in_episode) {
+      env.reset(env_rng);
+      agent.begin_episode(env.frame(), nullptr);
+      in_episode = true;
+    }
+    const uint32_t a = agent.act(env.frame(), nullptr);
+    bool term, trunc;
+    const float r = env.step(a, term, trunc);
+    agent.observe(a, r, env.frame(), nullptr, term);
+    if (term || trunc) in_episode = false;
+  }
+}
+
+// Greedy return over every (start, goal) pair, and the optimum.
+void evaluate(DqnAgent& agent, double& got, double& best, int& optimal_episodes) {
+  got = best = 0.0;
+  optimal_episodes = 0;
+  for (int goal : {0, Corridor::kCells - 1})
+    for (int start = 1; start <= 5; ++start) {
+      Corridor env;
+      env.reset_to(start, goal);
+      const float opt = env.optimal_return();
+      float ret = 0.0f;
+      bool term = false, trunc = false;
+      while (!term && !trunc) ret += env.step(agent.greedy(env.frame(), nullptr), term, trunc);
+      got += ret;
+      best += opt;
+      if (ret >= opt - 1e-4f) ++optimal_episodes;
+    }
+}
+
+TEST(Dqn, LearnsThePixelCorridor) {
+  // The paper's architecture at 4/8/8 channels and 32 hidden units (kTinyCnn), 2,000
+  // environment steps (850 gradient steps), seeded: about 3 s in Release, so it stays well
+  // under a minute under ASan too. The stated return: the greedy policy is optimal from every
+  // one of the 10 start/goal pairs (mean return 0.90 = the optimum; a policy blind to the goal
+  // side averages at most 0.55: it must walk to one end and back half the time).
+  const auto t0 = std::chrono::steady_clock::now();
+  const sf::nn::CnnShape shape = kTinyCnn;
+  DqnConfig cfg = small_config();
+  cfg.train_every = 2;
+  const uint64_t steps = 2000;
+  Learner l(shape, cfg, 42);
+  Corridor env;
+  sf::Pcg32 env_rng(7);
+  bool in_episode = false;
+  run(l.agent, env, env_rng, steps, in_episode);
+  double got, best;
+  int optimal;
+  evaluate(l.agent, got, best, optimal);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("corridor: greedy return %.3f of optimum %.3f, %d/10 optimal, %llu grad steps, %.1f s\n", got / 10,
+              best / 10, optimal, static_cast<unsigned long long>(l.agent.grad_steps()), seconds);
+  EXPECT_EQ(optimal, 10);
+  EXPECT_GE(got, best - 1e-3);
+}
+
+std::vector<uint8_t> save(const DqnAgent& a, bool with_replay) {
+  std::vector<uint8_t> blob(DqnAgent::state_blob_bytes(a.shape(), a.config(), with_replay));
+  const sf::Result<size_t> n = a.save(sf::Span<uint8_t>(blob.data(), blob.size()), with_replay);
+  EXPECT_TRUE(n.is_ok()) << n.status().message();
+  blob.resize(n.is_ok() ? n.value() : 0);
+  return blob;
+}
+
+TEST(Dqn, CheckpointResumesExactly) {
+  DqnConfig c = small_config();
+  c.learning_starts = 50;
+  c.target_update_every = 37;
+  c.replay_capacity = 300;
+  const sf::nn::CnnShape s = sf::nn::kCompactCnn;
+  Learner a(s, c, 5);
+  Corridor env;
+  sf::Pcg32 env_rng(9);
+  bool in_ep = false;
+  run(a.agent, env, env_rng, 120, in_ep);
+  // Save mid-run (between episodes for the environment's sake: finish the current one).
+  while (in_ep) run(a.agent, env, env_rng, 1, in_ep);
+  const std::vector<uint8_t> blob = save(a.agent, true);
+  const sf::Pcg32State env_state = env_rng.state();
+
+  run(a.agent, env, env_rng, 80, in_ep);
+  Learner b(s, c, 777);  // other weights, other RNG: everything must come from the blob
+  ASSERT_TRUE(b.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size())).is_ok());
+  sf::Pcg32 env_rng2(0);
+  env_rng2.set_state(env_state);
+  bool in_ep2 = false;
+  run(b.agent, env, env_rng2, 80, in_ep2);
+  EXPECT_EQ(a.agent.env_steps(), b.agent.env_steps());
+  EXPECT_EQ(a.agent.grad_steps(), b.agent.grad_steps());
+  EXPECT_EQ(0, std::memcmp(a.agent.online(), b.agent.online(), s.param_bytes()));
+  EXPECT_EQ(0, std::memcmp(a.agent.target(), b.agent.target(), s.param_bytes()));
+  EXPECT_EQ(save(a.agent, true), save(b.agent, true));
+}
+
+TEST(Dqn, LoadRejectsBadCheckpoints) {
+  DqnConfig c = small_config();
+  c.replay_capacity = 64;
+  Learner a(sf::nn::kCompactCnn, c, 1);
+  std::vector<uint8_t> blob = save(a.agent, false);
+  std::vector<float> before(a.agent.online(), a.agent.online() + sf::nn::kCompactCnn.param_floats());
+  std::vector<uint8_t> bad = blob;
+  bad[bad.size() / 2] ^= 0x40;
+  EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(bad.data(), bad.size())).code(), sf::StatusCode::kCorrupt);
+  EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size() - 9)).code(), sf::StatusCode::kTruncated);
+  Learner other(sf::nn::with_extra(sf::nn::kCompactCnn, 3), c, 1);
+  EXPECT_EQ(other.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size())).code(),
+            sf::StatusCode::kShapeMismatch);
+  EXPECT_EQ(0, std::memcmp(before.data(), a.agent.online(), before.size() * sizeof(float)));
+}
+
+TEST(Dqn, TwoTasksAreDeterministicAndAgreeWithOne) {
+  DqnConfig c = small_config();
+  c.learning_starts = 40;
+  c.replay_capacity = 200;
+  c.double_dqn = true;
+  const sf::nn::CnnShape s = sf::nn::kCompactCnn;
+  sf::host::ThreadPool pool(2);
+  std::vector<float> results[3];
+  for (int run_i = 0; run_i < 3; ++run_i) {
+    DqnConfig ci = c;
+    ci.tasks = run_i < 2 ? 2 : 1;
+    Learner l(s, ci, 3, &pool);
+    Corridor env;
+    sf::Pcg32 env_rng(4);
+    bool in_ep = false;
+    run(l.agent, env, env_rng, 60, in_ep);
+    results[run_i].assign(l.agent.online(), l.agent.online() + s.param_floats());
+  }
+  EXPECT_EQ(0, std::memcmp(results[0].data(), results[1].data(), results[0].size() * sizeof(float)));
+  // One and two tasks sum the batch in another order: equal up to float rounding, which Adam
+  // can amplify for near-zero gradients, hence a loose norm-wise bound.
+  EXPECT_LT(sf::test::rel_err(results[2].data(), results[0].data(), results[0].size()), 1e-3);
+}
+
+}  // namespace
