@@ -29,12 +29,12 @@ endif()
 # the build machine) while the rest of the host build stays baseline x86-64; src/nn renames
 # Eigen's namespace so the two instruction sets never share a template instantiation. The
 # controller build ignores this. (GCC 12 reports false maybe-uninitialized warnings inside its
-# own avx512fintrin.h, hence -Wno-maybe-uninitialized for these files.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
+# own avx512fintrin.h, hence -Wno-(maybe-)uninitialized for these files.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
 if(NOT CMAKE_CROSSCOMPILING)
   set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(src/nn/cnn.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/optim.cpp
-                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized")
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized;-Wno-uninitialized")
   endif()
 endif()
 
@@ -42,6 +42,7 @@ endif()
 add_library(firmware_selftest STATIC
   selftest/check.cpp
   selftest/core_checks.cpp
+  selftest/nn_checks.cpp
 )
 target_include_directories(firmware_selftest PUBLIC selftest)
 target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fstack-usage)

@@ -40,3 +40,7 @@ slowfeat_test(rl_test
   SOURCES rl/dqn_test.cpp
   LIBS firmware_core host_net)
 target_include_directories(rl_test PRIVATE nn rl)
+slowfeat_test(nn_no_heap_test
+  SOURCES nn/nn_no_heap_test.cpp
+  LIBS firmware_core host_net slowfeat_alloc_counter)
+target_include_directories(nn_no_heap_test PRIVATE nn rl)

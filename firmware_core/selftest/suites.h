@@ -8,9 +8,11 @@ namespace sf {
 namespace selftest {
 
 void run_core_checks(Checker& c);
+void run_nn_checks(Checker& c);
 
 inline void run_all_suites(Checker& c) {
   run_core_checks(c);
+  run_nn_checks(c);
 }
 
 }  // namespace selftest

@@ -3,11 +3,24 @@
 #include <algorithm>
 #include <cstring>
 
+#if SF_NN_EIGEN_GEMM
 #include "eigen_nn.h"
+#endif
 
 namespace sf {
 namespace nn {
 
+Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap) {
+  block_a = a_cap ? arena.allocate_array<float>(a_cap).data() : nullptr;
+  block_b = b_cap ? arena.allocate_array<float>(b_cap).data() : nullptr;
+  if ((a_cap && block_a == nullptr) || (b_cap && block_b == nullptr))
+    return Status(StatusCode::kOutOfMemory, "gemm scratch: arena too small");
+  a_floats = a_cap;
+  b_floats = b_cap;
+  return Status::ok();
+}
+
+#if SF_NN_EIGEN_GEMM
 namespace {
 
 using Eigen::Index;
@@ -46,15 +59,6 @@ void run(Index m, Index n, Index k, const float* a, Index lda, const float* b, I
 
 }  // namespace
 
-Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap) {
-  block_a = arena.allocate_array<float>(a_cap).data();
-  block_b = arena.allocate_array<float>(b_cap).data();
-  if (block_a == nullptr || block_b == nullptr) return Status(StatusCode::kOutOfMemory, "gemm scratch: arena too small");
-  a_floats = a_cap;
-  b_floats = b_cap;
-  return Status::ok();
-}
-
 void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
               uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch& s) {
   if (!accumulate) {
@@ -81,6 +85,36 @@ void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float*
   else if (!ta && tb) run<Eigen::ColMajor, Eigen::RowMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
   else run<Eigen::RowMajor, Eigen::RowMajor>(m, n, k, a, lda, b, ldb, c, ldc, s);
 }
+
+#else  // controller: loop kernel, column by column of C
+
+void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
+              uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch&) {
+  auto b_at = [&](uint32_t p, uint32_t j) {
+    return op_b == Op::kN ? b[static_cast<size_t>(j) * ldb + p] : b[static_cast<size_t>(p) * ldb + j];
+  };
+  for (uint32_t j = 0; j < n; ++j) {
+    float* cj = c + static_cast<size_t>(j) * ldc;
+    if (!accumulate)
+      for (uint32_t i = 0; i < m; ++i) cj[i] = 0.0f;
+    if (op_a == Op::kN) {  // column p of A is contiguous: axpy per p
+      for (uint32_t p = 0; p < k; ++p) {
+        const float bpj = b_at(p, j);
+        const float* ap = a + static_cast<size_t>(p) * lda;
+        for (uint32_t i = 0; i < m; ++i) cj[i] += ap[i] * bpj;
+      }
+    } else {  // op(A)(i, p) = A(p, i): column i of the stored matrix is contiguous: dot per i
+      for (uint32_t i = 0; i < m; ++i) {
+        const float* ai = a + static_cast<size_t>(i) * lda;
+        float acc = 0.0f;
+        for (uint32_t p = 0; p < k; ++p) acc += ai[p] * b_at(p, j);
+        cj[i] += acc;
+      }
+    }
+  }
+}
+
+#endif
 
 }  // namespace nn
 }  // namespace sf

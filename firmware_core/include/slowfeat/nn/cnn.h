@@ -43,7 +43,7 @@ constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learnin
   const size_t lin[2][2] = {{s.flat(), s.hidden}, {s.head_in(), s.actions}};
   for (const auto& io : lin) {
     const size_t in = io[0], out = io[1], n = batch;
-    a = cmax(a, out * in), b = cmax(b, in * n);
+    if (batch > 1) a = cmax(a, out * in), b = cmax(b, in * n);  // batch 1 is a GEMV: no panels
     if (learning) {
       a = cmax(a, in * n), b = cmax(b, n * out);
       a = cmax(a, in * out), b = cmax(b, out * n);

@@ -18,9 +18,18 @@ namespace sf {
 namespace nn {
 
 // Packing panel capacities (floats). Eigen's cache-derived block sizes are clamped to these,
-// so the scratch is a compile-time constant: 1 MiB for the A panel (an L2-sized block) and
-// 1 MiB for the B panel, or less when every product of the network is smaller.
+// so the scratch is a compile-time constant: on the host 1 MiB per panel (an L2-sized
+// block), or less when every product of the network is smaller.
+// On the controller (no SIMD, no cache to block for) gemm_f32 is a plain loop kernel that
+// needs no panels: Eigen's packed product keeps a heap fallback for missing panels, and the
+// firmware image must not even link an allocator (tools/check_no_allocator.sh).
+#if defined(__arm__) && !defined(__linux__)
+#define SF_NN_EIGEN_GEMM 0
+constexpr size_t kGemmPanelCapFloats = 0;
+#else
+#define SF_NN_EIGEN_GEMM 1
 constexpr size_t kGemmPanelCapFloats = 256u * 1024u;
+#endif
 
 struct GemmScratch {
   float* block_a = nullptr;
@@ -30,7 +39,8 @@ struct GemmScratch {
 
   // Bytes to reserve in an arena for panels of the given capacities.
   static constexpr size_t arena_bytes(size_t a_floats, size_t b_floats) {
-    return Arena::worst_case_bytes(a_floats * sizeof(float)) + Arena::worst_case_bytes(b_floats * sizeof(float));
+    return (a_floats ? Arena::worst_case_bytes(a_floats * sizeof(float)) : 0) +
+           (b_floats ? Arena::worst_case_bytes(b_floats * sizeof(float)) : 0);
   }
   Status init(Arena& arena, size_t a_cap, size_t b_cap);
 };
