@@ -8,6 +8,7 @@ target_link_libraries(host_io PRIVATE slowfeat_warnings)
 
 # Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
 add_library(host_net STATIC
+  src/net/net_io.cpp
   src/net/thread_pool.cpp
 )
 target_include_directories(host_net PUBLIC include)
@@ -20,6 +21,8 @@ add_executable(slowfeat
   app/main.cpp
   app/cmd_info.cpp
   app/cmd_selftest.cpp
+  app/cmd_net.cpp
 )
 target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)
+target_link_libraries(slowfeat PRIVATE host_net)

@@ -44,3 +44,18 @@ slowfeat_test(nn_no_heap_test
   SOURCES nn/nn_no_heap_test.cpp
   LIBS firmware_core host_net slowfeat_alloc_counter)
 target_include_directories(nn_no_heap_test PRIVATE nn rl)
+slowfeat_test(net_io_test
+  SOURCES nn/net_io_test.cpp
+  LIBS firmware_core host_net host_io)
+target_include_directories(net_io_test PRIVATE nn)
+# `slowfeat net forward` on the golden frames, and a bad input that must fail.
+add_test(NAME app.net.forward
+         COMMAND slowfeat net forward --weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights
+                 --frames ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/frames.npy --out ${CMAKE_CURRENT_BINARY_DIR}/net_forward_q.npy)
+set_tests_properties(app.net.forward PROPERTIES PASS_REGULAR_EXPRESSION "8 frames -> .*8 x 9 Q-values.*8 x 64 hidden")
+add_test(NAME app.net.forward_rejects_float_frames
+         COMMAND slowfeat net forward --weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights
+                 --frames ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/q.npy --out ${CMAKE_CURRENT_BINARY_DIR}/net_forward_bad.npy)
+set_tests_properties(app.net.forward_rejects_float_frames PROPERTIES WILL_FAIL TRUE)
+add_test(NAME app.net.info COMMAND slowfeat net info)
+set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")

@@ -24,6 +24,7 @@ struct ExitStatus {
 
 void add_info_command(CLI::App& app, ExitStatus& exit);
 void add_selftest_command(CLI::App& app, ExitStatus& exit);
+void add_net_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

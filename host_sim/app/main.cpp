@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   sf::app::ExitStatus exit;
   sf::app::add_info_command(app, exit);
   sf::app::add_selftest_command(app, exit);
+  sf::app::add_net_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
