@@ -29,12 +29,13 @@ endif()
 # the build machine) while the rest of the host build stays baseline x86-64; src/nn renames
 # Eigen's namespace so the two instruction sets never share a template instantiation. The
 # controller build ignores this. (GCC 12 reports false maybe-uninitialized warnings inside its
-# own avx512fintrin.h, hence -Wno-(maybe-)uninitialized for these files.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
+# own avx512fintrin.h, hence -Wno-(maybe-)uninitialized for these files; -fno-math-errno lets the
+# Adam loop vectorise its square roots: nothing in slowfeat reads errno.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
 if(NOT CMAKE_CROSSCOMPILING)
   set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(src/nn/cnn.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/optim.cpp
-                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized;-Wno-uninitialized")
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized")
   endif()
 endif()
 

@@ -51,7 +51,7 @@ TEST(NnNoHeap, PaperForwardBackwardAdam) {
 
 TEST(NnNoHeap, AgentStepsAndSaves) {
   for (uint32_t tasks : {1u, 2u}) {
-    const CnnShape s = sf::nn::with_extra(sf::nn::kCompactCnn, 4);
+    const CnnShape s{3, 64, 4, 8, 8, 32, 4, 9};  // small: this test is about the heap, not capacity
     sf::rl::DqnConfig c;
     c.replay_capacity = 256;
     c.learning_starts = 40;

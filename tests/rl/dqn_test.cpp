@@ -174,7 +174,7 @@ TEST(Dqn, CheckpointResumesExactly) {
   c.learning_starts = 50;
   c.target_update_every = 37;
   c.replay_capacity = 300;
-  const sf::nn::CnnShape s = sf::nn::kCompactCnn;
+  const sf::nn::CnnShape s = kTinyCnn;
   Learner a(s, c, 5);
   Corridor env;
   sf::Pcg32 env_rng(9);
@@ -220,7 +220,7 @@ TEST(Dqn, TwoTasksAreDeterministicAndAgreeWithOne) {
   c.learning_starts = 40;
   c.replay_capacity = 200;
   c.double_dqn = true;
-  const sf::nn::CnnShape s = sf::nn::kCompactCnn;
+  const sf::nn::CnnShape s = kTinyCnn;
   sf::host::ThreadPool pool(2);
   std::vector<float> results[3];
   for (int run_i = 0; run_i < 3; ++run_i) {

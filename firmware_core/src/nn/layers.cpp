@@ -56,30 +56,35 @@ void im2col_f32(const Conv2dDims& d, const float* in, float* col) {
   }
 }
 
-void col2im_f32(const Conv2dDims& d, const float* col, float* din) {
+namespace {
+
+// col2im for samples [n0, n0 + count) from a column block whose rows have stride `ld` and
+// start at that block's first column; zeroes and fills only those samples' planes of din.
+void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
-  const size_t cols = d.col_cols(), plane = static_cast<size_t>(d.in_h) * d.in_w;
-  std::memset(din, 0, sizeof(float) * d.in_floats());
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  for (uint32_t ci = 0; ci < d.in_c; ++ci)
+    std::memset(din + (static_cast<size_t>(ci) * d.batch + n0) * plane, 0, sizeof(float) * plane * count);
   for (uint32_t ci = 0; ci < d.in_c; ++ci) {
     for (uint32_t kh = 0; kh < k; ++kh) {
       for (uint32_t kw = 0; kw < k; ++kw) {
-        const float* row = col + ((static_cast<size_t>(ci) * k + kh) * k + kw) * cols;
+        const float* row = col + ((static_cast<size_t>(ci) * k + kh) * k + kw) * ld;
         uint32_t lo, hi;
         valid_range(ow_n, d.in_w, d.stride, d.pad, kw, lo, hi);
-        for (uint32_t n = 0; n < d.batch; ++n) {
-          float* dst_plane = din + (static_cast<size_t>(ci) * d.batch + n) * plane;
+        for (uint32_t j = 0; j < count; ++j) {
+          float* dst_plane = din + (static_cast<size_t>(ci) * d.batch + n0 + j) * plane;
           for (uint32_t oh = 0; oh < oh_n; ++oh) {
             const int64_t ih = static_cast<int64_t>(oh) * d.stride + kh - d.pad;
             if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) continue;
-            const float* src = row + (static_cast<size_t>(n) * oh_n + oh) * ow_n;
+            const float* src = row + (static_cast<size_t>(j) * oh_n + oh) * ow_n;
             const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
             float* dst = dst_plane + (base + static_cast<int64_t>(lo) * d.stride);
             const float* from = src + lo;
-            const uint32_t count = hi - lo;
+            const uint32_t cnt = hi - lo;
             if (d.stride == 2) {
-              for (uint32_t j = 0; j < count; ++j) dst[2 * j] += from[j];
+              for (uint32_t q = 0; q < cnt; ++q) dst[2 * q] += from[q];
             } else {
-              for (uint32_t j = 0; j < count; ++j) dst[static_cast<size_t>(j) * d.stride] += from[j];
+              for (uint32_t q = 0; q < cnt; ++q) dst[static_cast<size_t>(q) * d.stride] += from[q];
             }
           }
         }
@@ -87,6 +92,14 @@ void col2im_f32(const Conv2dDims& d, const float* col, float* din) {
     }
   }
 }
+
+// Floats of one dcol block in conv2d_f32_backward: small enough to stay in L2 between the
+// GEMM that writes it and the col2im that reads it.
+constexpr size_t kDcolBlockFloats = 64u * 1024u;
+
+}  // namespace
+
+void col2im_f32(const Conv2dDims& d, const float* col, float* din) { col2im_block(d, col, d.col_cols(), 0, d.batch, din); }
 
 void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col, float* out,
                         GemmScratch& s) {
@@ -119,9 +132,17 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, 
     db[co] = sum;
   }
   if (din == nullptr) return;
-  // dcol (M x K) = dout (M x O) * W^T (O x K)
-  gemm_f32(Op::kN, Op::kT, m, kk, d.out_c, dout, m, w, kk, dcol, m, false, s);
-  col2im_f32(d, dcol, din);
+  // dcol (M x K) = dout (M x O) * W^T (O x K), a block of samples at a time so that each
+  // block of dcol is still in cache when col2im scatters it into din.
+  const uint32_t per = d.out_h() * d.out_w();
+  uint32_t chunk = static_cast<uint32_t>(kDcolBlockFloats / (static_cast<size_t>(per) * kk));
+  if (chunk < 1) chunk = 1;
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += chunk) {
+    const uint32_t count = n0 + chunk <= d.batch ? chunk : d.batch - n0;
+    const uint32_t rows = count * per;
+    gemm_f32(Op::kN, Op::kT, rows, kk, d.out_c, dout + static_cast<size_t>(n0) * per, m, w, kk, dcol, rows, false, s);
+    col2im_block(d, dcol, rows, n0, count, din);
+  }
 }
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,

@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""Runs the Q-network benchmarks of slowfeat (bench/nn_bench) and the same operations in
+PyTorch in one invocation, and prints a table of medians and ratios.
+
+    /usr/bin/python3 tools/bench/compare_torch.py [--bench build/host/bench/nn_bench] [--reps 7]
+
+The PyTorch peer is set up at its best (see tools/bench/README.md): OpenBLAS (pthread
+build, through LD_LIBRARY_PATH in the peer's own process), OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE
+unset for the peer only, torch.set_flush_denormal(True), matched thread counts
+(torch.set_num_threads and OPENBLAS_NUM_THREADS), batch-1 inference traced and frozen, and
+Adam as an in-place update (mul_/addcmul_/addcdiv_ into preallocated buffers: the same
+numbers as torch.optim.Adam, which is much slower in Debian's torch 1.13).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+OPENBLAS_DIR = "/usr/lib/x86_64-linux-gnu/openblas-pthread"
+MACS = 4903424  # paper CNN, per frame (CnnShape::macs_per_frame)
+CONV1_MACS = 32 * 32 * 16 * 27
+
+
+def peer(threads, reps):
+    """Runs inside a child process with the peer's environment."""
+    import torch
+    import torch.nn as tnn
+    from threadpoolctl import threadpool_info
+
+    torch.set_num_threads(threads)
+    torch.set_flush_denormal(True)
+    torch.manual_seed(0)
+
+    def make():
+        return tnn.Sequential(tnn.Conv2d(3, 16, 3, 2, 1), tnn.ReLU(), tnn.Conv2d(16, 32, 3, 2, 1), tnn.ReLU(),
+                              tnn.Conv2d(32, 64, 3, 2, 1), tnn.ReLU(), tnn.Flatten(), tnn.Linear(4096, 512),
+                              tnn.ReLU(), tnn.Linear(512, 9))
+
+    online, target = make(), make()
+    target.load_state_dict(online.state_dict())
+    frames = torch.randint(0, 256, (64, 64, 64, 3), dtype=torch.uint8)
+
+    def batch_input(n):
+        return frames[:n].permute(0, 3, 1, 2).float().div_(255.0)
+
+    def timeit(fn, inner):
+        for _ in range(3):
+            fn()
+        out = []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            for _ in range(inner):
+                fn()
+            out.append((time.perf_counter() - t0) / inner * 1e3)
+        return statistics.median(out)
+
+    res = {}
+    with torch.inference_mode():
+        x1 = batch_input(1)
+        frozen = torch.jit.freeze(torch.jit.trace(make().eval(), x1))
+        res["forward1"] = timeit(lambda: frozen(batch_input(1)), 50)
+        x32 = batch_input(32)
+        frozen32 = torch.jit.freeze(torch.jit.trace(make().eval(), x32))
+        res["forward32"] = timeit(lambda: frozen32(batch_input(32)), 5)
+
+    params = list(online.parameters())
+    m = [torch.zeros_like(p) for p in params]
+    v = [torch.zeros_like(p) for p in params]
+    denom = [torch.zeros_like(p) for p in params]
+    state = {"t": 0}
+    actions = torch.randint(0, 9, (32,))
+    rewards = torch.rand(32)
+    not_done = (torch.rand(32) > 0.1).float()
+    s, s2 = batch_input(32), frames[32:64].permute(0, 3, 1, 2).float().div_(255.0)
+
+    def train_step():
+        with torch.no_grad():
+            y = rewards + 0.99 * not_done * target(s2).max(1).values
+        q = online(s).gather(1, actions[:, None])[:, 0]
+        loss = tnn.functional.smooth_l1_loss(q, y)
+        for p in params:
+            p.grad = None
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(params, 10.0)
+        state["t"] += 1
+        t = state["t"]
+        bc1, bc2 = 1 - 0.9 ** t, 1 - 0.999 ** t
+        with torch.no_grad():
+            for p, mi, vi, di in zip(params, m, v, denom):
+                g = p.grad
+                mi.mul_(0.9).add_(g, alpha=0.1)
+                vi.mul_(0.999).addcmul_(g, g, value=0.001)
+                torch.sqrt(vi, out=di)
+                di.div_(bc2 ** 0.5).add_(1e-8)
+                p.addcdiv_(mi, di, value=-1e-3 / bc1)
+
+    res["train32"] = timeit(train_step, 3)
+    res["blas"] = [f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')} threads={i.get('num_threads')}"
+                   for i in threadpool_info() if i.get("user_api") == "blas"]
+    res["torch"] = torch.__version__
+    return res
+
+
+def run_peer(threads, reps):
+    env = dict(os.environ)
+    env.pop("OPENBLAS_CORETYPE", None)
+    env.pop("OPENBLAS_L2_SIZE", None)
+    env["LD_LIBRARY_PATH"] = OPENBLAS_DIR + (":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else "")
+    env["OPENBLAS_NUM_THREADS"] = str(threads)
+    env["OMP_NUM_THREADS"] = str(threads)
+    env["OMP_WAIT_POLICY"] = "PASSIVE"
+    out = subprocess.run([sys.executable, __file__, "--peer", str(threads), "--reps", str(reps)], env=env, check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def run_ours(bench, reps):
+    out = subprocess.run([bench, f"--benchmark_repetitions={reps}", "--benchmark_report_aggregates_only=true",
+                          "--benchmark_format=json"], check=True, capture_output=True, text=True).stdout
+    res = {}
+    for b in json.loads(out)["benchmarks"]:
+        if b.get("aggregate_name") == "median":
+            res[b["run_name"]] = b["real_time"]  # ms (the benchmarks use kMillisecond)
+    return res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bench", default=os.path.join(ROOT, "build", "host", "bench", "nn_bench"))
+    ap.add_argument("--reps", type=int, default=7)
+    ap.add_argument("--peer", type=int, default=0, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.peer:
+        print(json.dumps(peer(args.peer, args.reps)))
+        return
+    ours = run_ours(args.bench, args.reps)
+    p1, p2 = run_peer(1, args.reps), run_peer(2, args.reps)
+    print(f"PyTorch {p1['torch']}, BLAS: {'; '.join(p1['blas']) or 'none found'}")
+    fwd = 2.0 * MACS
+    train = 32 * (2 * fwd + 2.0 * (2 * MACS - CONV1_MACS))
+    rows = [
+        ("forward, batch 1 (torch: traced+frozen)", "BM_Forward/1/real_time", p1["forward1"], fwd),
+        ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", p1["forward32"], 32 * fwd),
+        ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", p1["train32"], train),
+        ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", p2["train32"], train),
+    ]
+    print(f"{'operation':42s} {'ours ms':>9s} {'torch ms':>9s} {'speed-up':>9s} {'our GFLOP/s':>12s} {'torch GFLOP/s':>14s}")
+    for name, key, theirs, flops in rows:
+        mine = ours.get(key)
+        if mine is None:
+            print(f"{name:42s} (missing {key})")
+            continue
+        print(f"{name:42s} {mine:9.3f} {theirs:9.3f} {theirs / mine:8.2f}x {flops / mine * 1e-6:12.1f} "
+              f"{flops / theirs * 1e-6:14.1f}")
+    if "BM_TrainStep/2/real_time" in ours:
+        print(f"our 2-thread speed-up over 1 thread: "
+              f"{ours['BM_TrainStep/1/real_time'] / ours['BM_TrainStep/2/real_time']:.2f}x; torch: "
+              f"{p1['train32'] / p2['train32']:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
