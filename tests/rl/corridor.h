@@ -3,8 +3,8 @@
 // end, chosen per episode. Actions: 0 left, 1 right, 2..8 stay (the network has 9 outputs as
 // in the paper). Reward -0.05 per step, +1 on reaching the goal (terminal); time limit 12
 // steps (truncation). The goal side is visible only in the pixels, so a policy that ignores
-// them cannot beat "walk to one end, then the other"; the optimum walks straight to the goal,
-// return 1 - 0.05 * (distance - 1).
+// them cannot beat "walk to the nearer end, then the other" (mean return 0.81); the optimum
+// walks straight to the goal, return 1 - 0.05 * (distance - 1) (mean 0.90).
 #pragma once
 
 #include <cstdint>

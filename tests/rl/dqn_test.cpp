@@ -139,8 +139,9 @@ TEST(Dqn, LearnsThePixelCorridor) {
   // The paper's architecture at 4/8/8 channels and 32 hidden units (kTinyCnn), 2,000
   // environment steps (850 gradient steps), seeded: about 3 s in Release, so it stays well
   // under a minute under ASan too. The stated return: the greedy policy is optimal from every
-  // one of the 10 start/goal pairs (mean return 0.90 = the optimum; a policy blind to the goal
-  // side averages at most 0.55: it must walk to one end and back half the time).
+  // one of the 10 start/goal pairs (mean return 0.90 = the optimum). A policy blind to the
+  // goal side cannot be optimal for both goals from one start (its best is 0.81: walk to the
+  // nearer end, then to the other).
   const auto t0 = std::chrono::steady_clock::now();
   const sf::nn::CnnShape shape = kTinyCnn;
   DqnConfig cfg = small_config();

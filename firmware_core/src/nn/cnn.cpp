@@ -48,7 +48,7 @@ Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& 
   }
   if (!ok) return Status(StatusCode::kOutOfMemory, "cnn workspace: arena too small");
   const GemmPanels p = gemm_panels(s, batch, learn);
-  return gemm.init(arena, p.a, p.b);
+  return gemm.init(arena, p.a, p.b, p.result);
 }
 
 void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng) {

@@ -10,13 +10,15 @@
 namespace sf {
 namespace nn {
 
-Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap) {
+Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap, size_t result_cap) {
   block_a = a_cap ? arena.allocate_array<float>(a_cap).data() : nullptr;
   block_b = b_cap ? arena.allocate_array<float>(b_cap).data() : nullptr;
-  if ((a_cap && block_a == nullptr) || (b_cap && block_b == nullptr))
+  result = result_cap ? arena.allocate_array<float>(result_cap).data() : nullptr;
+  if ((a_cap && block_a == nullptr) || (b_cap && block_b == nullptr) || (result_cap && result == nullptr))
     return Status(StatusCode::kOutOfMemory, "gemm scratch: arena too small");
   a_floats = a_cap;
   b_floats = b_cap;
+  result_floats = result_cap;
   return Status::ok();
 }
 

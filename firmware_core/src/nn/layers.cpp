@@ -118,8 +118,17 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
 void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, const float* dout, float* dw,
                          float* db, float* dcol, float* din, GemmScratch& s) {
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows();
-  // dW (K x O) = col^T (K x M) * dout (M x O)
-  gemm_f32(Op::kT, Op::kN, kk, d.out_c, m, col, m, dout, m, dw, kk, false, s);
+  if (s.result != nullptr && s.result_floats >= static_cast<size_t>(kk) * d.out_c) {
+    // dW^T (O x K) = dout^T (O x M) * col (M x K), then transposed into dW: packing the
+    // small dout^T transposed and col as a plain column-major operand is cheaper than
+    // packing the big col^T transposed.
+    gemm_f32(Op::kT, Op::kN, d.out_c, kk, m, dout, m, col, m, s.result, d.out_c, false, s);
+    for (uint32_t co = 0; co < d.out_c; ++co)
+      for (uint32_t r = 0; r < kk; ++r) dw[static_cast<size_t>(co) * kk + r] = s.result[static_cast<size_t>(r) * d.out_c + co];
+  } else {
+    // dW (K x O) = col^T (K x M) * dout (M x O)
+    gemm_f32(Op::kT, Op::kN, kk, d.out_c, m, col, m, dout, m, dw, kk, false, s);
+  }
   for (uint32_t co = 0; co < d.out_c; ++co) {
     const float* row = dout + static_cast<size_t>(co) * m;
     float acc[16] = {};
@@ -148,6 +157,17 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
   const uint32_t ldy = d.y_stride();
+  if (d.batch > 1 && s.result != nullptr && s.result_floats >= static_cast<size_t>(d.batch) * d.out) {
+    // y^T (N x out) = x^T (N x in) * W^T... as column-major: t (N x out) = op(x) * Wc with
+    // Wc = W viewed as (in x out) column-major. The big W is then packed as a plain
+    // column-major operand (4 streams) instead of transposed (48 streams).
+    gemm_f32(Op::kT, Op::kN, d.batch, d.out, d.in, x, d.x_stride(), w, d.in, s.result, d.batch, false, s);
+    for (uint32_t n = 0; n < d.batch; ++n) {
+      float* row = y + static_cast<size_t>(n) * ldy;
+      for (uint32_t o = 0; o < d.out; ++o) row[o] = s.result[static_cast<size_t>(o) * d.batch + n] + b[o];
+    }
+    return;
+  }
   for (uint32_t n = 0; n < d.batch; ++n) std::memcpy(y + static_cast<size_t>(n) * ldy, b, sizeof(float) * d.out);
   // y (out x N) += W^T (out x in) * x (in x N); W [out][in] row-major = (in x out) col-major.
   gemm_f32(Op::kT, Op::kN, d.out, d.batch, d.in, w, d.in, x, d.x_stride(), y, ldy, true, s);

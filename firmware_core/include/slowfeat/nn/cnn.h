@@ -27,29 +27,32 @@ constexpr size_t cmin(size_t a, size_t b) { return a < b ? a : b; }
 
 // Largest packing panels any product of this network needs (m*k for A, k*n for B), capped.
 struct GemmPanels {
-  size_t a, b;
+  size_t a, b, result;
 };
 constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learning) {
-  size_t a = 0, b = 0;
+  size_t a = 0, b = 0, r = 0;
   for (int l = 0; l < CnnShape::kConvLayers; ++l) {
     const Conv2dDims d = conv_dims(s, l, batch);
     const size_t m = d.col_cols(), k = d.col_rows(), o = d.out_c;
     a = cmax(a, m * k), b = cmax(b, k * o);  // forward
     if (learning) {
-      a = cmax(a, k * m), b = cmax(b, m * o);  // dW = col^T dout
-      a = cmax(a, m * o), b = cmax(b, o * k);  // dcol = dout W^T
+      a = cmax(a, o * m), b = cmax(b, m * k), r = cmax(r, o * k);  // dW^T = dout^T col
+      a = cmax(a, m * o), b = cmax(b, o * k);                      // dcol = dout W^T
     }
   }
   const size_t lin[2][2] = {{s.flat(), s.hidden}, {s.head_in(), s.actions}};
   for (const auto& io : lin) {
     const size_t in = io[0], out = io[1], n = batch;
-    if (batch > 1) a = cmax(a, out * in), b = cmax(b, in * n);  // batch 1 is a GEMV: no panels
+    if (batch > 1) a = cmax(a, n * in), b = cmax(b, in * out), r = cmax(r, n * out);  // y^T = x W^T
+    // (batch 1 is a GEMV: no panels)
     if (learning) {
       a = cmax(a, in * n), b = cmax(b, n * out);
       a = cmax(a, in * out), b = cmax(b, out * n);
     }
   }
-  return GemmPanels{cmin(a, kGemmPanelCapFloats), cmin(b, kGemmPanelCapFloats)};
+  // The transposed-result buffer is needed only with Eigen's GEMM (the loop kernel writes
+  // results in place).
+  return GemmPanels{cmin(a, kGemmPanelCapFloats), cmin(b, kGemmPanelCapFloats), SF_NN_EIGEN_GEMM ? r : 0};
 }
 
 // Activations and scratch for batches of up to `batch` frames. Acting (learning = false)
@@ -96,7 +99,7 @@ struct CnnWorkspace {
     const GemmPanels p = gemm_panels(s, batch, learning);
     return activation_floats(s, batch, learning) * sizeof(float) +
            static_cast<size_t>(buffer_count(learning)) * (Arena::kDefaultAlign - 1) +
-           GemmScratch::arena_bytes(p.a, p.b);
+           GemmScratch::arena_bytes(p.a, p.b, p.result);
   }
 
   Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena);

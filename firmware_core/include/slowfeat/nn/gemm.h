@@ -34,15 +34,18 @@ constexpr size_t kGemmPanelCapFloats = 256u * 1024u;
 struct GemmScratch {
   float* block_a = nullptr;
   float* block_b = nullptr;
+  float* result = nullptr;  // small product computed transposed (see layers.cpp), then copied
   size_t a_floats = 0;
   size_t b_floats = 0;
+  size_t result_floats = 0;
 
   // Bytes to reserve in an arena for panels of the given capacities.
-  static constexpr size_t arena_bytes(size_t a_floats, size_t b_floats) {
+  static constexpr size_t arena_bytes(size_t a_floats, size_t b_floats, size_t result_floats = 0) {
     return (a_floats ? Arena::worst_case_bytes(a_floats * sizeof(float)) : 0) +
-           (b_floats ? Arena::worst_case_bytes(b_floats * sizeof(float)) : 0);
+           (b_floats ? Arena::worst_case_bytes(b_floats * sizeof(float)) : 0) +
+           (result_floats ? Arena::worst_case_bytes(result_floats * sizeof(float)) : 0);
   }
-  Status init(Arena& arena, size_t a_cap, size_t b_cap);
+  Status init(Arena& arena, size_t a_cap, size_t b_cap, size_t result_cap = 0);
 };
 
 enum class Op : uint8_t { kN, kT };
