@@ -63,9 +63,12 @@ def peer(threads, reps):
         x1 = batch_input(1)
         frozen = torch.jit.freeze(torch.jit.trace(make().eval(), x1))
         res["forward1"] = timeit(lambda: frozen(batch_input(1)), 50)
+        eager = make().eval()
+        res["forward1"] = min(res["forward1"], timeit(lambda: eager(batch_input(1)), 50))
         x32 = batch_input(32)
         frozen32 = torch.jit.freeze(torch.jit.trace(make().eval(), x32))
-        res["forward32"] = timeit(lambda: frozen32(batch_input(32)), 5)
+        # The peer's best of traced+frozen and eager (frozen graphs can pick slower conv paths).
+        res["forward32"] = min(timeit(lambda: frozen32(batch_input(32)), 5), timeit(lambda: eager(batch_input(32)), 5))
 
     params = list(online.parameters())
     m = [torch.zeros_like(p) for p in params]
@@ -143,7 +146,7 @@ def main():
     fwd = 2.0 * MACS
     train = 32 * (2 * fwd + 2.0 * (2 * MACS - CONV1_MACS))
     rows = [
-        ("forward, batch 1 (torch: traced+frozen)", "BM_Forward/1/real_time", p1["forward1"], fwd),
+        ("forward, batch 1 (torch: best of frozen/eager)", "BM_Forward/1/real_time", p1["forward1"], fwd),
         ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", p1["forward32"], 32 * fwd),
         ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", p1["train32"], train),
         ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", p2["train32"], train),
