@@ -213,7 +213,17 @@ TEST(Dqn, LoadRejectsBadCheckpoints) {
   Learner other(sf::nn::with_extra(sf::nn::kCompactCnn, 3), c, 1);
   EXPECT_EQ(other.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size())).code(),
             sf::StatusCode::kShapeMismatch);
+  // A checkpoint whose replay buffer has another capacity.
+  DqnConfig bigger = c;
+  bigger.replay_capacity = 65;
+  Learner b(sf::nn::kCompactCnn, bigger, 9);
+  const std::vector<uint8_t> with_replay = save(b.agent, true);
+  EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(with_replay.data(), with_replay.size())).code(),
+            sf::StatusCode::kShapeMismatch);
   EXPECT_EQ(0, std::memcmp(before.data(), a.agent.online(), before.size() * sizeof(float)));
+  // An empty replay: train_step is a no-op, not a hang.
+  EXPECT_EQ(a.agent.train_step(), 0.0f);
+  EXPECT_EQ(a.agent.grad_steps(), 0u);
 }
 
 TEST(Dqn, TwoTasksAreDeterministicAndAgreeWithOne) {

@@ -171,6 +171,7 @@ void DqnAgent::run_adam(void* self, uint32_t t) {
 }
 
 float DqnAgent::train_step() {
+  if (replay_.size() == 0) return 0.0f;  // nothing to learn from yet
   // All random draws happen here, on the calling thread, before any work is split.
   const uint32_t k = shape_.extra;
   for (uint32_t i = 0; i < config_.batch; ++i) {
@@ -266,10 +267,23 @@ Status DqnAgent::load(Span<const uint8_t> blob) {
   uint64_t cur[3] = {};
   if (with_replay) {
     SF_RETURN_IF_ERROR(r.read("replay.cursor", DType::kU64, Shape(3), cur));
-    const Result<BlobTensor> f = r.find("replay.frames");
-    SF_RETURN_IF_ERROR(f.status());
-    if (f.value().shape != Shape(slots, static_cast<uint32_t>(replay_.frame_bytes())))
-      return Status(StatusCode::kShapeMismatch, "dqn load: replay buffer has another capacity");
+    struct Expect {
+      const char* name;
+      DType dtype;
+      Shape shape;
+    };
+    const Expect expect[5] = {
+        {"replay.frames", DType::kU8, Shape(slots, static_cast<uint32_t>(replay_.frame_bytes()))},
+        {"replay.reward", DType::kF32, Shape(slots)},
+        {"replay.action", DType::kU32, Shape(slots)},
+        {"replay.flags", DType::kU8, Shape(slots)},
+        {"replay.extra", DType::kF32, Shape(slots, shape_.extra)}};
+    for (int i = 0; i < (shape_.extra ? 5 : 4); ++i) {
+      const Result<BlobTensor> f = r.find(expect[i].name);
+      SF_RETURN_IF_ERROR(f.status());
+      if (f.value().dtype != expect[i].dtype || f.value().shape != expect[i].shape)
+        return Status(StatusCode::kShapeMismatch, "dqn load: replay buffer has another capacity or layout");
+    }
   }
   SF_RETURN_IF_ERROR(r.read("online", DType::kF32, Shape(pf), online_));
   SF_RETURN_IF_ERROR(r.read("target", DType::kF32, Shape(pf), target_));
