@@ -65,15 +65,21 @@ TEST(GradCheck, Conv2d) {
   std::vector<float> dw(w.size()), db(b.size());
   const std::vector<float> r = randn(d.out_floats(), rng);
   auto loss = [&] {
-    sf::nn::conv2d_f32_forward(d, in.data(), w.data(), b.data(), col.data(), out.data(), p.scratch);
+    sf::nn::conv2d_f32_forward(d, in.data(), w.data(), b.data(), col.data(), dcol.data(), out.data(), p.scratch);
     return dot(out.data(), r);
   };
   loss();
-  sf::nn::conv2d_f32_backward(d, col.data(), w.data(), r.data(), dw.data(), db.data(), dcol.data(), din.data(),
-                              p.scratch);
+  sf::nn::conv2d_f32_backward(d, in.data(), col.data(), w.data(), r.data(), dw.data(), db.data(), dcol.data(),
+                              din.data(), p.scratch);
   EXPECT_LT(fd_error(w, dw, loss, rng), 1e-3);
   EXPECT_LT(fd_error(b, db, loss, rng), 1e-3);
   EXPECT_LT(fd_error(in, din, loss, rng, 1e-2f, 200), 1e-3);
+  // Without the kept im2col (recomputed from the input) the gradients are the same.
+  std::vector<float> dw2(w.size()), db2(b.size()), din2(din.size());
+  sf::nn::conv2d_f32_backward(d, in.data(), nullptr, w.data(), r.data(), dw2.data(), db2.data(), dcol.data(),
+                              din2.data(), p.scratch);
+  EXPECT_EQ(dw, dw2);
+  EXPECT_EQ(din, din2);
 }
 
 TEST(GradCheck, Conv2dMatchesDirectConvolution) {
@@ -82,7 +88,8 @@ TEST(GradCheck, Conv2dMatchesDirectConvolution) {
   const sf::nn::Conv2dDims d{2, 2, 3, 8, 8, 3, 2, 1};
   std::vector<float> in = randn(d.in_floats(), rng), w = randn(3 * d.col_rows(), rng), b = randn(3, rng);
   std::vector<float> col(d.col_floats()), out(d.out_floats());
-  sf::nn::conv2d_f32_forward(d, in.data(), w.data(), b.data(), col.data(), out.data(), p.scratch);
+  std::vector<float> block(sf::nn::conv_block_floats(d));
+  sf::nn::conv2d_f32_forward(d, in.data(), w.data(), b.data(), nullptr, block.data(), out.data(), p.scratch);
   double max_err = 0.0;
   for (uint32_t n = 0; n < 2; ++n)
     for (uint32_t co = 0; co < 3; ++co)

@@ -28,12 +28,9 @@ Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& 
   learning = learn;
   x0 = take(arena, static_cast<size_t>(batch) * s.input_floats());
   bool ok = x0 != nullptr;
-  if (learn) {
+  ok = (block = take(arena, col_floats(s, batch))) != nullptr && ok;
+  if (learn)
     for (int l = 0; l < 3; ++l) ok = (col[l] = take(arena, conv_dims(s, l, batch).col_floats())) != nullptr && ok;
-  } else {
-    col[0] = col[1] = col[2] = take(arena, col_floats(s, batch));
-    ok = ok && col[0] != nullptr;
-  }
   for (int l = 0; l < 3; ++l) ok = (act[l] = take(arena, conv_out_floats(s, l, batch))) != nullptr && ok;
   ok = (flat = take(arena, static_cast<size_t>(batch) * s.flat())) != nullptr && ok;
   ok = (z = take(arena, static_cast<size_t>(batch) * s.head_in())) != nullptr && ok;
@@ -43,8 +40,6 @@ Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& 
     ok = (dz = take(arena, static_cast<size_t>(batch) * s.head_in())) != nullptr && ok;
     ok = (dflat = take(arena, static_cast<size_t>(batch) * s.flat())) != nullptr && ok;
     for (int l = 0; l < 3; ++l) ok = (dact[l] = take(arena, conv_out_floats(s, l, batch))) != nullptr && ok;
-    ok = (dcol = take(arena, cmax(conv_dims(s, 1, batch).col_floats(), conv_dims(s, 2, batch).col_floats()))) !=
-             nullptr && ok;
   }
   if (!ok) return Status(StatusCode::kOutOfMemory, "cnn workspace: arena too small");
   const GemmPanels p = gemm_panels(s, batch, learn);
@@ -92,8 +87,8 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
   const float* in = ws.x0;
   for (int l = 0; l < 3; ++l) {
     const Conv2dDims d = conv_dims(s, l, n);
-    conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), cnn_tensor(s, params, 2 * l + 1), ws.col[l], ws.act[l],
-                       ws.gemm);
+    conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), cnn_tensor(s, params, 2 * l + 1), ws.col[l], ws.block,
+                       ws.act[l], ws.gemm);
     relu_f32_forward(ws.act[l], d.out_floats());
     in = ws.act[l];
   }
@@ -131,8 +126,9 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);
     relu_f32_backward(ws.act[l], ws.dact[l], d.out_floats());
-    conv2d_f32_backward(d, ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l], cnn_tensor(s, grads, 2 * l),
-                        cnn_tensor(s, grads, 2 * l + 1), ws.dcol, l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm);
+    conv2d_f32_backward(d, l == 0 ? ws.x0 : ws.act[l - 1], ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l],
+                        cnn_tensor(s, grads, 2 * l), cnn_tensor(s, grads, 2 * l + 1), ws.block,
+                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm);
   }
 }
 

@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace sf {
 namespace nn {
 
@@ -17,19 +21,45 @@ void valid_range(uint32_t out_w, uint32_t in_w, uint32_t stride, uint32_t pad, u
   while (hi > lo && static_cast<int64_t>(hi - 1) * stride + kw - pad >= in_w) --hi;
 }
 
+// out[j] = src[2 j] for j < count: the stride-2 gather of im2col. With AVX-512, 16 outputs
+// per step from two loads and one permute; masked loads never touch src beyond
+// src[2 (count - 1)] (a masked-out lane does not access memory). Compilers do not vectorise
+// the scalar loop themselves (short, strided).
+void gather_stride2(const float* src, float* out, uint32_t count) {
+  uint32_t j = 0;
+#if defined(__AVX512F__)
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  for (; j + 16 <= count; j += 16) {
+    const __m512 a = _mm512_loadu_ps(src + 2 * j);
+    const __m512 b = _mm512_maskz_loadu_ps(static_cast<__mmask16>(0x7fff), src + 2 * j + 16);
+    _mm512_storeu_ps(out + j, _mm512_permutex2var_ps(a, even, b));
+  }
+  if (j < count) {
+    const uint32_t r = count - j, need = 2 * r - 1;  // floats read: src[2j .. 2j + need)
+    const __mmask16 ma = static_cast<__mmask16>(need >= 16 ? 0xffffu : (1u << need) - 1u);
+    const __mmask16 mb = static_cast<__mmask16>(need > 16 ? (1u << (need - 16)) - 1u : 0u);
+    const __m512 a = _mm512_maskz_loadu_ps(ma, src + 2 * j);
+    const __m512 b = _mm512_maskz_loadu_ps(mb, src + 2 * j + 16);
+    _mm512_mask_storeu_ps(out + j, static_cast<__mmask16>((1u << r) - 1u), _mm512_permutex2var_ps(a, even, b));
+    return;
+  }
+#endif
+  for (; j < count; ++j) out[j] = src[2 * j];
+}
+
 }  // namespace
 
-void im2col_f32(const Conv2dDims& d, const float* in, float* col) {
+void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
-  const size_t cols = d.col_cols(), plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const size_t cols = ld, plane = static_cast<size_t>(d.in_h) * d.in_w;
   for (uint32_t ci = 0; ci < d.in_c; ++ci) {
     for (uint32_t kh = 0; kh < k; ++kh) {
       for (uint32_t kw = 0; kw < k; ++kw) {
         float* row = col + ((static_cast<size_t>(ci) * k + kh) * k + kw) * cols;
         uint32_t lo, hi;
         valid_range(ow_n, d.in_w, d.stride, d.pad, kw, lo, hi);
-        for (uint32_t n = 0; n < d.batch; ++n) {
-          const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n) * plane;
+        for (uint32_t n = 0; n < n_count; ++n) {
+          const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n0 + n) * plane;
           for (uint32_t oh = 0; oh < oh_n; ++oh) {
             float* dst = row + (static_cast<size_t>(n) * oh_n + oh) * ow_n;
             const int64_t ih = static_cast<int64_t>(oh) * d.stride + kh - d.pad;
@@ -40,11 +70,11 @@ void im2col_f32(const Conv2dDims& d, const float* in, float* col) {
             // Index of input column iw = ow*stride + kw - pad in this row, >= 0 for ow >= lo.
             const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
             for (uint32_t ow = 0; ow < lo; ++ow) dst[ow] = 0.0f;
-            const float* src = src_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const float* __restrict src = src_plane + (base + static_cast<int64_t>(lo) * d.stride);
             const uint32_t count = hi - lo;
-            float* out = dst + lo;
+            float* __restrict out = dst + lo;
             if (d.stride == 2) {
-              for (uint32_t j = 0; j < count; ++j) out[j] = src[2 * j];
+              gather_stride2(src, out, count);
             } else {
               for (uint32_t j = 0; j < count; ++j) out[j] = src[static_cast<size_t>(j) * d.stride];
             }
@@ -78,8 +108,8 @@ void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0,
             if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) continue;
             const float* src = row + (static_cast<size_t>(j) * oh_n + oh) * ow_n;
             const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
-            float* dst = dst_plane + (base + static_cast<int64_t>(lo) * d.stride);
-            const float* from = src + lo;
+            float* __restrict dst = dst_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const float* __restrict from = src + lo;
             const uint32_t cnt = hi - lo;
             if (d.stride == 2) {
               for (uint32_t q = 0; q < cnt; ++q) dst[2 * q] += from[q];
@@ -93,42 +123,36 @@ void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0,
   }
 }
 
-// Floats of one dcol block in conv2d_f32_backward: small enough to stay in L2 between the
-// GEMM that writes it and the col2im that reads it.
-constexpr size_t kDcolBlockFloats = 64u * 1024u;
-
 }  // namespace
 
-void col2im_f32(const Conv2dDims& d, const float* col, float* din) { col2im_block(d, col, d.col_cols(), 0, d.batch, din); }
-
-void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col, float* out,
-                        GemmScratch& s) {
-  im2col_f32(d, in, col);
-  const size_t m = d.col_cols();
-  for (uint32_t co = 0; co < d.out_c; ++co) {
-    float* row = out + co * m;
-    const float bias = b[co];
-    for (size_t i = 0; i < m; ++i) row[i] = bias;
-  }
-  // Column-major view: out (M x O) += col (M x K) * W (K x O), with W OIHW = (K x O) col-major.
-  gemm_f32(Op::kN, Op::kN, static_cast<uint32_t>(m), d.out_c, d.col_rows(), col, static_cast<uint32_t>(m), w,
-           d.col_rows(), out, static_cast<uint32_t>(m), true, s);
+void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t count, float* din) {
+  col2im_block(d, col, static_cast<size_t>(count) * d.out_h() * d.out_w(), n0, count, din);
 }
 
-void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, const float* dout, float* dw,
-                         float* db, float* dcol, float* din, GemmScratch& s) {
-  const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows();
-  if (s.result != nullptr && s.result_floats >= static_cast<size_t>(kk) * d.out_c) {
-    // dW^T (O x K) = dout^T (O x M) * col (M x K), then transposed into dW: packing the
-    // small dout^T transposed and col as a plain column-major operand is cheaper than
-    // packing the big col^T transposed.
-    gemm_f32(Op::kT, Op::kN, d.out_c, kk, m, dout, m, col, m, s.result, d.out_c, false, s);
-    for (uint32_t co = 0; co < d.out_c; ++co)
-      for (uint32_t r = 0; r < kk; ++r) dw[static_cast<size_t>(co) * kk + r] = s.result[static_cast<size_t>(r) * d.out_c + co];
-  } else {
-    // dW (K x O) = col^T (K x M) * dout (M x O)
-    gemm_f32(Op::kT, Op::kN, kk, d.out_c, m, col, m, dout, m, dw, kk, false, s);
+void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
+                        float* block_buf, float* out, GemmScratch& s) {
+  const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
+  const uint32_t block = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
+    const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
+    const uint32_t rows = count * per;
+    float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
+    const uint32_t ld = col_full ? m : rows;
+    im2col_f32(d, in, n0, count, col, ld);
+    float* out0 = out + static_cast<size_t>(n0) * per;
+    for (uint32_t co = 0; co < d.out_c; ++co) {
+      float* row = out0 + static_cast<size_t>(co) * m;
+      for (uint32_t i = 0; i < rows; ++i) row[i] = b[co];
+    }
+    // Column-major view: out block (rows x O, leading dim M) += col (rows x K) * W (K x O),
+    // with W OIHW = (K x O) column-major.
+    gemm_f32(Op::kN, Op::kN, rows, d.out_c, kk, col, ld, w, kk, out0, m, true, s);
   }
+}
+
+void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
+                         const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s) {
+  const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   for (uint32_t co = 0; co < d.out_c; ++co) {
     const float* row = dout + static_cast<size_t>(co) * m;
     float acc[16] = {};
@@ -140,18 +164,33 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, 
     for (int j = 0; j < 16; ++j) sum += acc[j];
     db[co] = sum;
   }
-  if (din == nullptr) return;
-  // dcol (M x K) = dout (M x O) * W^T (O x K), a block of samples at a time so that each
-  // block of dcol is still in cache when col2im scatters it into din.
-  const uint32_t per = d.out_h() * d.out_w();
-  uint32_t chunk = static_cast<uint32_t>(kDcolBlockFloats / (static_cast<size_t>(per) * kk));
-  if (chunk < 1) chunk = 1;
-  for (uint32_t n0 = 0; n0 < d.batch; n0 += chunk) {
-    const uint32_t count = n0 + chunk <= d.batch ? chunk : d.batch - n0;
+  // With a result buffer (host), dW^T (O x K) = dout^T (O x M) * col (M x K) is accumulated
+  // there and transposed at the end: packing the small dout^T transposed and col as a plain
+  // column-major operand is cheaper than packing col^T. Without one (controller), directly
+  // dW (K x O) = col^T (K x M) * dout (M x O).
+  const bool transposed = s.result != nullptr && s.result_floats >= static_cast<size_t>(kk) * d.out_c;
+  const uint32_t block = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
+    const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
     const uint32_t rows = count * per;
-    gemm_f32(Op::kN, Op::kT, rows, kk, d.out_c, dout + static_cast<size_t>(n0) * per, m, w, kk, dcol, rows, false, s);
-    col2im_block(d, dcol, rows, n0, count, din);
+    const float* dout0 = dout + static_cast<size_t>(n0) * per;
+    const bool acc = n0 > 0;
+    const float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
+    const uint32_t ld = col_full ? m : rows;
+    if (!col_full) im2col_f32(d, in, n0, count, block_buf, rows);
+    if (transposed)
+      gemm_f32(Op::kT, Op::kN, d.out_c, kk, rows, dout0, m, col, ld, s.result, d.out_c, acc, s);
+    else
+      gemm_f32(Op::kT, Op::kN, kk, d.out_c, rows, col, ld, dout0, m, dw, kk, acc, s);
+    if (din == nullptr) continue;
+    // dcol block (rows x K) = dout block (rows x O) * W^T (O x K), then scattered into din
+    // while it is still in cache.
+    gemm_f32(Op::kN, Op::kT, rows, kk, d.out_c, dout0, m, w, kk, block_buf, rows, false, s);
+    col2im_block(d, block_buf, rows, n0, count, din);
   }
+  if (transposed)
+    for (uint32_t co = 0; co < d.out_c; ++co)
+      for (uint32_t r = 0; r < kk; ++r) dw[static_cast<size_t>(co) * kk + r] = s.result[static_cast<size_t>(r) * d.out_c + co];
 }
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,

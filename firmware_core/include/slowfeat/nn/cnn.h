@@ -55,14 +55,15 @@ constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learnin
   return GemmPanels{cmin(a, kGemmPanelCapFloats), cmin(b, kGemmPanelCapFloats), SF_NN_EIGEN_GEMM ? r : 0};
 }
 
-// Activations and scratch for batches of up to `batch` frames. Acting (learning = false)
-// keeps one im2col buffer for all layers; learning keeps each layer's im2col and conv output
-// for backward and adds the gradient buffers.
+// Activations and scratch for batches of up to `batch` frames. Both modes keep one im2col
+// block buffer for all layers (conv2d_f32_* work block by block); learning also keeps each
+// layer's whole im2col for backward, and the gradient buffers.
 struct CnnWorkspace {
   uint32_t capacity = 0;
   bool learning = false;
   float* x0 = nullptr;        // input [C][N][H][W], pixels/255
-  float* col[3] = {};         // im2col of each conv layer
+  float* col[3] = {};         // learning: each conv layer's whole im2col, kept for backward
+  float* block = nullptr;     // im2col / dcol block scratch shared by the conv layers
   float* act[3] = {};         // conv outputs after ReLU, [C][N][H][W]
   float* flat = nullptr;      // [N][flat]
   float* z = nullptr;         // [N][hidden + extra]: last hidden layer (after ReLU), then the features
@@ -71,25 +72,22 @@ struct CnnWorkspace {
   float* dz = nullptr;
   float* dflat = nullptr;
   float* dact[3] = {};
-  float* dcol = nullptr;
   GemmScratch gemm;
 
   static constexpr size_t col_floats(const CnnShape& s, uint32_t batch) {
     size_t m = 0;
-    for (int l = 0; l < CnnShape::kConvLayers; ++l) m = cmax(m, conv_dims(s, l, batch).col_floats());
+    for (int l = 0; l < CnnShape::kConvLayers; ++l) m = cmax(m, conv_block_floats(conv_dims(s, l, batch)));
     return m;
   }
   // Exact floats of every buffer, in allocation order (see arena_bytes / init).
   static constexpr size_t activation_floats(const CnnShape& s, uint32_t batch, bool learning) {
-    size_t f = static_cast<size_t>(batch) * s.input_floats();
+    size_t f = static_cast<size_t>(batch) * s.input_floats() + col_floats(s, batch);
     for (int l = 0; l < 3; ++l) f += learning ? conv_dims(s, l, batch).col_floats() : 0;
-    if (!learning) f += col_floats(s, batch);
     for (int l = 0; l < 3; ++l) f += conv_out_floats(s, l, batch);
     f += static_cast<size_t>(batch) * (s.flat() + s.head_in() + s.actions);
     if (learning) {
       f += static_cast<size_t>(batch) * (s.actions + s.head_in() + s.flat());
       for (int l = 0; l < 3; ++l) f += conv_out_floats(s, l, batch);
-      f += cmax(conv_dims(s, 1, batch).col_floats(), conv_dims(s, 2, batch).col_floats());
     }
     return f;
   }

@@ -29,17 +29,37 @@ struct Conv2dDims {
   constexpr size_t out_floats() const { return col_cols() * out_c; }
 };
 
-void im2col_f32(const Conv2dDims& d, const float* in, float* col);
-// Scatter-adds the im2col matrix back onto the input (the adjoint of im2col); overwrites din.
-void col2im_f32(const Conv2dDims& d, const float* col, float* din);
+// Floats of im2col kept at a time: a block of samples whose im2col stays in L2 between
+// im2col and the GEMM that reads it (and in backward between the GEMMs and col2im), so the
+// full batch's im2col matrix (millions of floats) is never written to memory.
+constexpr size_t kColBlockFloats = 128u * 1024u;
+constexpr uint32_t conv_block_samples(const Conv2dDims& d) {
+  const size_t per = static_cast<size_t>(d.out_h()) * d.out_w() * d.col_rows();
+  const size_t n = per ? kColBlockFloats / per : 1;
+  return n < 1 ? 1u : (n > d.batch ? d.batch : static_cast<uint32_t>(n));
+}
+// Scratch floats conv2d_f32_forward/backward need for `col`.
+constexpr size_t conv_block_floats(const Conv2dDims& d) {
+  return static_cast<size_t>(conv_block_samples(d)) * d.out_h() * d.out_w() * d.col_rows();
+}
 
-// out = W * im2col(in) + b (no activation). `col` receives im2col(in), kept for backward.
-void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col, float* out,
-                        GemmScratch& s);
-// From dout and the forward's col: dw, db; and, when din != nullptr, din (via dcol scratch of
-// col_floats()).
-void conv2d_f32_backward(const Conv2dDims& d, const float* col, const float* w, const float* dout, float* dw,
-                         float* db, float* dcol, float* din, GemmScratch& s);
+// im2col of samples [n0, n0 + count) of the batch: a col_rows() x (count*OH*OW) block,
+// row-major with row stride `ld` (>= count*OH*OW; the full matrix has ld = col_cols()).
+void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t count, float* col, size_t ld);
+// Scatter-adds such a block (row stride count*OH*OW) back onto those samples of din (the
+// adjoint of im2col); the block's samples of din are overwritten.
+void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t count, float* din);
+
+// out = W * im2col(in) + b (no activation), computed block by block of samples so that each
+// im2col block is in cache for its GEMM. `col_full` (col_floats(), or nullptr) keeps the
+// whole im2col for backward; otherwise `block` (conv_block_floats()) is the scratch.
+void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
+                        float* block, float* out, GemmScratch& s);
+// dw, db and, when din != nullptr, din from dout. Uses the forward's `col_full` when given,
+// else recomputes im2col from `in` block by block. `block` (conv_block_floats()) holds each
+// block of dout W^T before col2im (and the recomputed im2col).
+void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
+                         const float* dout, float* dw, float* db, float* block, float* din, GemmScratch& s);
 
 struct LinearDims {
   uint32_t batch, in, out;
