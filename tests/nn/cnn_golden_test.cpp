@@ -116,6 +116,13 @@ TEST_P(CnnGolden, MatchesPyTorch) {
   EXPECT_LE(rel_err(&loss, loss_ref.data(), 1), kTol);
   sf::nn::cnn_backward(s, params.data(), n, ws, grads.data());
   expect_tensors(s, grads.data(), dir + "/grads", sampled);
+  // Accumulating into a zeroed block (the DQN's mode) gives the same bits; into a filled
+  // block it adds.
+  std::vector<float> acc(s.param_floats(), 0.0f);
+  sf::nn::cnn_backward(s, params.data(), n, ws, acc.data(), true);
+  EXPECT_EQ(acc, grads);
+  sf::nn::cnn_backward(s, params.data(), n, ws, acc.data(), true);
+  for (size_t i = 0; i < acc.size(); i += 101) EXPECT_FLOAT_EQ(acc[i], 2.0f * grads[i]);
   const float norm = sf::nn::grad_norm_f32(grads.data(), grads.size());
   const std::vector<float> norm_ref = load_f32(dir + "/grad_norm.npy", 1);
   EXPECT_LE(rel_err(&norm, norm_ref.data(), 1), kTol);

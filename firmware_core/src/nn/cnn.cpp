@@ -110,14 +110,15 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
                      ws.q, ws.gemm);
 }
 
-void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads) {
+void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
+                  bool accumulate) {
   const uint32_t ld = s.head_in();
   linear_f32_backward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), ws.dq,
-                      cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm);
+                      cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate);
   for (uint32_t i = 0; i < n; ++i)
     relu_f32_backward(ws.z + static_cast<size_t>(i) * ld, ws.dz + static_cast<size_t>(i) * ld, s.hidden);
   linear_f32_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6), ws.dz,
-                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm);
+                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate);
   const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
   for (uint32_t c = 0; c < c3; ++c)
     for (uint32_t i = 0; i < n; ++i)
@@ -128,7 +129,7 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
     relu_f32_backward(ws.act[l], ws.dact[l], d.out_floats());
     conv2d_f32_backward(d, l == 0 ? ws.x0 : ws.act[l - 1], ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l],
                         cnn_tensor(s, grads, 2 * l), cnn_tensor(s, grads, 2 * l + 1), ws.block,
-                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm);
+                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm, accumulate);
   }
 }
 

@@ -151,7 +151,8 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
 }
 
 void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
-                         const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s) {
+                         const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s,
+                         bool accumulate) {
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   for (uint32_t co = 0; co < d.out_c; ++co) {
     const float* row = dout + static_cast<size_t>(co) * m;
@@ -162,7 +163,7 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
     float sum = 0.0f;
     for (; i < m; ++i) sum += row[i];
     for (int j = 0; j < 16; ++j) sum += acc[j];
-    db[co] = sum;
+    db[co] = accumulate ? db[co] + sum : sum;
   }
   // With a result buffer (host), dW^T (O x K) = dout^T (O x M) * col (M x K) is accumulated
   // there and transposed at the end: packing the small dout^T transposed and col as a plain
@@ -174,7 +175,7 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
     const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
     const uint32_t rows = count * per;
     const float* dout0 = dout + static_cast<size_t>(n0) * per;
-    const bool acc = n0 > 0;
+    const bool acc = n0 > 0 || (accumulate && !transposed);
     const float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
     const uint32_t ld = col_full ? m : rows;
     if (!col_full) im2col_f32(d, in, n0, count, block_buf, rows);
@@ -190,7 +191,11 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
   }
   if (transposed)
     for (uint32_t co = 0; co < d.out_c; ++co)
-      for (uint32_t r = 0; r < kk; ++r) dw[static_cast<size_t>(co) * kk + r] = s.result[static_cast<size_t>(r) * d.out_c + co];
+      for (uint32_t r = 0; r < kk; ++r) {
+        const float g = s.result[static_cast<size_t>(r) * d.out_c + co];
+        float& out = dw[static_cast<size_t>(co) * kk + r];
+        out = accumulate ? out + g : g;
+      }
 }
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
@@ -213,11 +218,13 @@ void linear_f32_forward(const LinearDims& d, const float* x, const float* w, con
 }
 
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
-                         float* dx, GemmScratch& s) {
+                         float* dx, GemmScratch& s, bool accumulate) {
   const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
-  // dW (in x out) = x (in x N) * dy^T (N x out)
-  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, false, s);
-  for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
+  // dW (in x out) = x (in x N) * dy^T (N x out). Accumulating into a zeroed block saves a
+  // memset of the 8 MB fc1 gradient per step (the DQN's Adam zeroes gradients as it reads them).
+  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
+  if (!accumulate)
+    for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
   for (uint32_t n = 0; n < d.batch; ++n) {
     const float* row = dy + static_cast<size_t>(n) * ldy;
     for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];

@@ -5,8 +5,11 @@
 namespace sf {
 namespace nn {
 
-void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
-                   float* v, size_t n) {
+namespace {
+
+template <bool kClear>
+void adam_impl(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* clear,
+               float* m, float* v, size_t n) {
   const double bc1 = 1.0 - std::pow(static_cast<double>(c.beta1), static_cast<double>(t));
   const double bc2 = 1.0 - std::pow(static_cast<double>(c.beta2), static_cast<double>(t));
   const float step = static_cast<float>(c.lr / bc1);
@@ -19,7 +22,20 @@ void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* par
     m[i] = mi;
     v[i] = vi;
     params[i] -= step * mi / (std::sqrt(vi) * inv_sqrt_bc2 + eps);
+    if (kClear) clear[i] = 0.0f;
   }
+}
+
+}  // namespace
+
+void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
+                   float* v, size_t n) {
+  adam_impl<false>(c, t, grad_scale, params, grads, nullptr, m, v, n);
+}
+
+void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, float* params, float* grads, float* m,
+                             float* v, size_t n) {
+  adam_impl<true>(c, t, grad_scale, params, grads, grads, m, v, n);
 }
 
 float grad_norm_f32(const float* g, size_t n) {

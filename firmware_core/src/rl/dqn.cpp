@@ -144,7 +144,8 @@ void DqnAgent::train_rows(uint32_t t) {
     task.learn.dq[static_cast<size_t>(i) * a_n + actions_[row0 + i]] = g / static_cast<float>(config_.batch);
   }
   task.loss = loss;
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads);
+  // Accumulate into the gradient block, which Adam (task 0) and the reduction (others) leave zeroed.
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true);
 }
 
 // Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
@@ -155,8 +156,11 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
   float* g = a.tasks_[0].grads;
   for (uint32_t other = 1; other < a.config_.tasks; ++other) {
-    const float* h = a.tasks_[other].grads;
-    for (size_t i = begin; i < end; ++i) g[i] += h[i];
+    float* h = a.tasks_[other].grads;
+    for (size_t i = begin; i < end; ++i) {
+      g[i] += h[i];
+      h[i] = 0.0f;
+    }
   }
   const float norm = nn::grad_norm_f32(g + begin, end - begin);
   a.partial_norm_[t] = static_cast<double>(norm) * norm;
@@ -166,8 +170,8 @@ void DqnAgent::run_adam(void* self, uint32_t t) {
   DqnAgent& a = *static_cast<DqnAgent*>(self);
   size_t begin, end;
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
-  nn::adam_f32_step(a.config_.adam, a.adam_t_, a.grad_scale_, a.online_ + begin, a.tasks_[0].grads + begin,
-                    a.adam_m_ + begin, a.adam_v_ + begin, end - begin);
+  nn::adam_f32_step_and_clear(a.config_.adam, a.adam_t_, a.grad_scale_, a.online_ + begin,
+                              a.tasks_[0].grads + begin, a.adam_m_ + begin, a.adam_v_ + begin, end - begin);
 }
 
 float DqnAgent::train_step() {

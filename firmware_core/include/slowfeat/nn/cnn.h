@@ -119,8 +119,10 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
 // Forward of n <= ws.capacity inputs already in ws.x0; `extra` is [n][s.extra] (nullptr if
 // s.extra == 0). Results: ws.q [n][actions], hidden layer in ws.z (row stride head_in()).
 void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws);
-// Backward of the last forward (same n) from ws.dq; overwrites `grads` (same layout as params).
-void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads);
+// Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
+// overwritten, or added to with `accumulate`.
+void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
+                  bool accumulate = false);
 
 }  // namespace nn
 }  // namespace sf

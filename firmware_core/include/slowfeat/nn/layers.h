@@ -58,8 +58,10 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
 // dw, db and, when din != nullptr, din from dout. Uses the forward's `col_full` when given,
 // else recomputes im2col from `in` block by block. `block` (conv_block_floats()) holds each
 // block of dout W^T before col2im (and the recomputed im2col).
+// With `accumulate`, dw and db are added to instead of overwritten (din is always overwritten).
 void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
-                         const float* dout, float* dw, float* db, float* block, float* din, GemmScratch& s);
+                         const float* dout, float* dw, float* db, float* block, float* din, GemmScratch& s,
+                         bool accumulate = false);
 
 struct LinearDims {
   uint32_t batch, in, out;
@@ -71,9 +73,9 @@ struct LinearDims {
 
 // y = x W^T + b
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y, GemmScratch& s);
-// dw = dy^T x, db = sum_n dy, and dx = dy W when dx != nullptr.
+// dw = dy^T x, db = sum_n dy (added to with `accumulate`), and dx = dy W when dx != nullptr.
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
-                         float* dx, GemmScratch& s);
+                         float* dx, GemmScratch& s, bool accumulate = false);
 
 // In place: x = max(x, 0).
 void relu_f32_forward(float* x, size_t n);

@@ -21,6 +21,10 @@ struct AdamConfig {
 //   p -= (lr / (1 - b1^t)) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)        (torch.optim.Adam)
 void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
                    float* v, size_t n);
+// The same step, then grads = 0 in the same pass (for gradients accumulated by the next
+// backward: cheaper than a separate memset of the block).
+void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, float* params, float* grads, float* m,
+                             float* v, size_t n);
 
 // L2 norm of a gradient block (fixed summation order: deterministic).
 float grad_norm_f32(const float* grads, size_t n);
