@@ -26,7 +26,7 @@ CONV1_MACS = 32 * 32 * 16 * 27
 
 
 def peer(threads, reps):
-    """Runs inside a child process with the peer's environment."""
+    """Runs inside a child process with the peer's environment (torch threads = `threads`)."""
     import torch
     import torch.nn as tnn
     from threadpoolctl import threadpool_info
@@ -108,17 +108,29 @@ def peer(threads, reps):
     return res
 
 
-def run_peer(threads, reps):
+def run_peer_once(torch_threads, blas_threads, reps):
     env = dict(os.environ)
     env.pop("OPENBLAS_CORETYPE", None)
     env.pop("OPENBLAS_L2_SIZE", None)
     env["LD_LIBRARY_PATH"] = OPENBLAS_DIR + (":" + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else "")
-    env["OPENBLAS_NUM_THREADS"] = str(threads)
-    env["OMP_NUM_THREADS"] = str(threads)
+    env["OPENBLAS_NUM_THREADS"] = str(blas_threads)
+    env["OMP_NUM_THREADS"] = str(torch_threads)
     env["OMP_WAIT_POLICY"] = "PASSIVE"
-    out = subprocess.run([sys.executable, __file__, "--peer", str(threads), "--reps", str(reps)], env=env, check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run([sys.executable, __file__, "--peer", str(torch_threads), "--reps", str(reps)], env=env,
+                         check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
+
+
+def run_peer(threads, reps):
+    """1 thread: torch and OpenBLAS at 1. 2 threads: torch's OpenMP threads and OpenBLAS's
+    pthreads fight when both use 2 cores, so the best of (2, 1), (1, 2) and (2, 2) counts."""
+    if threads == 1:
+        return run_peer_once(1, 1, reps)
+    runs = [run_peer_once(t, b, reps) for t, b in ((2, 1), (1, 2), (2, 2))]
+    best = dict(runs[0])
+    for key in ("forward1", "forward32", "train32"):
+        best[key] = min(r[key] for r in runs)
+    return best
 
 
 def run_ours(bench, reps):
