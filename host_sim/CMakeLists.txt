@@ -6,6 +6,14 @@ add_library(host_io STATIC
 target_include_directories(host_io PUBLIC include)
 target_link_libraries(host_io PRIVATE slowfeat_warnings)
 
+# Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
+add_library(host_net STATIC
+  src/net/net_io.cpp
+  src/net/thread_pool.cpp
+)
+target_include_directories(host_net PUBLIC include)
+target_link_libraries(host_net PUBLIC firmware_core host_io Threads::Threads PRIVATE slowfeat_warnings)
+
 configure_file(app/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_version.h @ONLY)
 
 # One file per subcommand; main.cpp wires them (see app/commands.h).
@@ -14,9 +22,11 @@ add_executable(slowfeat
   app/cmd_info.cpp
   app/cmd_selftest.cpp
   app/cmd_features.cpp
+  app/cmd_net.cpp
 )
 target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)
+target_link_libraries(slowfeat PRIVATE host_net)
 
 # The planar UR10 twin: kinematics, Box2D world, libccd geometry, tasks, rasterizer, configs, env.
 add_library(host_sim STATIC

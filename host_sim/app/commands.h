@@ -27,6 +27,7 @@ void add_selftest_command(CLI::App& app, ExitStatus& exit);
 void add_render_command(CLI::App& app, ExitStatus& exit);
 void add_rollout_command(CLI::App& app, ExitStatus& exit);
 void add_features_command(CLI::App& app, ExitStatus& exit);
+void add_net_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

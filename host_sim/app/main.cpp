@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sf::app::add_render_command(app, exit);
   sf::app::add_rollout_command(app, exit);
   sf::app::add_features_command(app, exit);
+  sf::app::add_net_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,265 @@
+#include "slowfeat/nn/layers.h"
+
+#include <cmath>
+#include <cstring>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+namespace sf {
+namespace nn {
+
+namespace {
+
+// Output columns ow whose input column iw = ow*stride - pad + kw lies inside [0, in_w).
+void valid_range(uint32_t out_w, uint32_t in_w, uint32_t stride, uint32_t pad, uint32_t kw, uint32_t& lo,
+                 uint32_t& hi) {
+  lo = 0;
+  while (lo < out_w && static_cast<int64_t>(lo) * stride + kw < pad) ++lo;
+  hi = out_w;
+  while (hi > lo && static_cast<int64_t>(hi - 1) * stride + kw - pad >= in_w) --hi;
+}
+
+// out[j] = src[2 j] for j < count: the stride-2 gather of im2col. With AVX-512, 16 outputs
+// per step from two loads and one permute; masked loads never touch src beyond
+// src[2 (count - 1)] (a masked-out lane does not access memory). Compilers do not vectorise
+// the scalar loop themselves (short, strided).
+void gather_stride2(const float* src, float* out, uint32_t count) {
+  uint32_t j = 0;
+#if defined(__AVX512F__)
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  for (; j + 16 <= count; j += 16) {
+    const __m512 a = _mm512_loadu_ps(src + 2 * j);
+    const __m512 b = _mm512_maskz_loadu_ps(static_cast<__mmask16>(0x7fff), src + 2 * j + 16);
+    _mm512_storeu_ps(out + j, _mm512_permutex2var_ps(a, even, b));
+  }
+  if (j < count) {
+    const uint32_t r = count - j, need = 2 * r - 1;  // floats read: src[2j .. 2j + need)
+    const __mmask16 ma = static_cast<__mmask16>(need >= 16 ? 0xffffu : (1u << need) - 1u);
+    const __mmask16 mb = static_cast<__mmask16>(need > 16 ? (1u << (need - 16)) - 1u : 0u);
+    const __m512 a = _mm512_maskz_loadu_ps(ma, src + 2 * j);
+    const __m512 b = _mm512_maskz_loadu_ps(mb, src + 2 * j + 16);
+    _mm512_mask_storeu_ps(out + j, static_cast<__mmask16>((1u << r) - 1u), _mm512_permutex2var_ps(a, even, b));
+    return;
+  }
+#endif
+  for (; j < count; ++j) out[j] = src[2 * j];
+}
+
+}  // namespace
+
+void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
+  const size_t cols = ld, plane = static_cast<size_t>(d.in_h) * d.in_w;
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    for (uint32_t kh = 0; kh < k; ++kh) {
+      for (uint32_t kw = 0; kw < k; ++kw) {
+        float* row = col + ((static_cast<size_t>(ci) * k + kh) * k + kw) * cols;
+        uint32_t lo, hi;
+        valid_range(ow_n, d.in_w, d.stride, d.pad, kw, lo, hi);
+        for (uint32_t n = 0; n < n_count; ++n) {
+          const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n0 + n) * plane;
+          for (uint32_t oh = 0; oh < oh_n; ++oh) {
+            float* dst = row + (static_cast<size_t>(n) * oh_n + oh) * ow_n;
+            const int64_t ih = static_cast<int64_t>(oh) * d.stride + kh - d.pad;
+            if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) {
+              std::memset(dst, 0, sizeof(float) * ow_n);
+              continue;
+            }
+            // Index of input column iw = ow*stride + kw - pad in this row, >= 0 for ow >= lo.
+            const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
+            for (uint32_t ow = 0; ow < lo; ++ow) dst[ow] = 0.0f;
+            const float* __restrict src = src_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const uint32_t count = hi - lo;
+            float* __restrict out = dst + lo;
+            if (d.stride == 2) {
+              gather_stride2(src, out, count);
+            } else {
+              for (uint32_t j = 0; j < count; ++j) out[j] = src[static_cast<size_t>(j) * d.stride];
+            }
+            for (uint32_t ow = hi; ow < ow_n; ++ow) dst[ow] = 0.0f;
+          }
+        }
+      }
+    }
+  }
+}
+
+namespace {
+
+// col2im for samples [n0, n0 + count) from a column block whose rows have stride `ld` and
+// start at that block's first column; zeroes and fills only those samples' planes of din.
+void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  for (uint32_t ci = 0; ci < d.in_c; ++ci)
+    std::memset(din + (static_cast<size_t>(ci) * d.batch + n0) * plane, 0, sizeof(float) * plane * count);
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    for (uint32_t kh = 0; kh < k; ++kh) {
+      for (uint32_t kw = 0; kw < k; ++kw) {
+        const float* row = col + ((static_cast<size_t>(ci) * k + kh) * k + kw) * ld;
+        uint32_t lo, hi;
+        valid_range(ow_n, d.in_w, d.stride, d.pad, kw, lo, hi);
+        for (uint32_t j = 0; j < count; ++j) {
+          float* dst_plane = din + (static_cast<size_t>(ci) * d.batch + n0 + j) * plane;
+          for (uint32_t oh = 0; oh < oh_n; ++oh) {
+            const int64_t ih = static_cast<int64_t>(oh) * d.stride + kh - d.pad;
+            if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) continue;
+            const float* src = row + (static_cast<size_t>(j) * oh_n + oh) * ow_n;
+            const int64_t base = ih * d.in_w + static_cast<int64_t>(kw) - d.pad;
+            float* __restrict dst = dst_plane + (base + static_cast<int64_t>(lo) * d.stride);
+            const float* __restrict from = src + lo;
+            const uint32_t cnt = hi - lo;
+            if (d.stride == 2) {
+              for (uint32_t q = 0; q < cnt; ++q) dst[2 * q] += from[q];
+            } else {
+              for (uint32_t q = 0; q < cnt; ++q) dst[static_cast<size_t>(q) * d.stride] += from[q];
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t count, float* din) {
+  col2im_block(d, col, static_cast<size_t>(count) * d.out_h() * d.out_w(), n0, count, din);
+}
+
+void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
+                        float* block_buf, float* out, GemmScratch& s) {
+  const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
+  const uint32_t block = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
+    const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
+    const uint32_t rows = count * per;
+    float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
+    const uint32_t ld = col_full ? m : rows;
+    im2col_f32(d, in, n0, count, col, ld);
+    float* out0 = out + static_cast<size_t>(n0) * per;
+    for (uint32_t co = 0; co < d.out_c; ++co) {
+      float* row = out0 + static_cast<size_t>(co) * m;
+      for (uint32_t i = 0; i < rows; ++i) row[i] = b[co];
+    }
+    // Column-major view: out block (rows x O, leading dim M) += col (rows x K) * W (K x O),
+    // with W OIHW = (K x O) column-major.
+    gemm_f32(Op::kN, Op::kN, rows, d.out_c, kk, col, ld, w, kk, out0, m, true, s);
+  }
+}
+
+void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
+                         const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s,
+                         bool accumulate) {
+  const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
+  for (uint32_t co = 0; co < d.out_c; ++co) {
+    const float* row = dout + static_cast<size_t>(co) * m;
+    float acc[16] = {};
+    size_t i = 0;
+    for (; i + 16 <= m; i += 16)
+      for (int j = 0; j < 16; ++j) acc[j] += row[i + j];
+    float sum = 0.0f;
+    for (; i < m; ++i) sum += row[i];
+    for (int j = 0; j < 16; ++j) sum += acc[j];
+    db[co] = accumulate ? db[co] + sum : sum;
+  }
+  // With a result buffer (host), dW^T (O x K) = dout^T (O x M) * col (M x K) is accumulated
+  // there and transposed at the end: packing the small dout^T transposed and col as a plain
+  // column-major operand is cheaper than packing col^T. Without one (controller), directly
+  // dW (K x O) = col^T (K x M) * dout (M x O).
+  const bool transposed = s.result != nullptr && s.result_floats >= static_cast<size_t>(kk) * d.out_c;
+  const uint32_t block = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
+    const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
+    const uint32_t rows = count * per;
+    const float* dout0 = dout + static_cast<size_t>(n0) * per;
+    const bool acc = n0 > 0 || (accumulate && !transposed);
+    const float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
+    const uint32_t ld = col_full ? m : rows;
+    if (!col_full) im2col_f32(d, in, n0, count, block_buf, rows);
+    if (transposed)
+      gemm_f32(Op::kT, Op::kN, d.out_c, kk, rows, dout0, m, col, ld, s.result, d.out_c, acc, s);
+    else
+      gemm_f32(Op::kT, Op::kN, kk, d.out_c, rows, col, ld, dout0, m, dw, kk, acc, s);
+    if (din == nullptr) continue;
+    // dcol block (rows x K) = dout block (rows x O) * W^T (O x K), then scattered into din
+    // while it is still in cache.
+    gemm_f32(Op::kN, Op::kT, rows, kk, d.out_c, dout0, m, w, kk, block_buf, rows, false, s);
+    col2im_block(d, block_buf, rows, n0, count, din);
+  }
+  if (transposed)
+    for (uint32_t co = 0; co < d.out_c; ++co)
+      for (uint32_t r = 0; r < kk; ++r) {
+        const float g = s.result[static_cast<size_t>(r) * d.out_c + co];
+        float& out = dw[static_cast<size_t>(co) * kk + r];
+        out = accumulate ? out + g : g;
+      }
+}
+
+void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
+                        GemmScratch& s) {
+  const uint32_t ldy = d.y_stride();
+  if (d.batch > 1 && s.result != nullptr && s.result_floats >= static_cast<size_t>(d.batch) * d.out) {
+    // y^T (N x out) = x^T (N x in) * W^T... as column-major: t (N x out) = op(x) * Wc with
+    // Wc = W viewed as (in x out) column-major. The big W is then packed as a plain
+    // column-major operand (4 streams) instead of transposed (48 streams).
+    gemm_f32(Op::kT, Op::kN, d.batch, d.out, d.in, x, d.x_stride(), w, d.in, s.result, d.batch, false, s);
+    for (uint32_t n = 0; n < d.batch; ++n) {
+      float* row = y + static_cast<size_t>(n) * ldy;
+      for (uint32_t o = 0; o < d.out; ++o) row[o] = s.result[static_cast<size_t>(o) * d.batch + n] + b[o];
+    }
+    return;
+  }
+  for (uint32_t n = 0; n < d.batch; ++n) std::memcpy(y + static_cast<size_t>(n) * ldy, b, sizeof(float) * d.out);
+  // y (out x N) += W^T (out x in) * x (in x N); W [out][in] row-major = (in x out) col-major.
+  gemm_f32(Op::kT, Op::kN, d.out, d.batch, d.in, w, d.in, x, d.x_stride(), y, ldy, true, s);
+}
+
+void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
+                         float* dx, GemmScratch& s, bool accumulate) {
+  const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
+  // dW (in x out) = x (in x N) * dy^T (N x out). Accumulating into a zeroed block saves a
+  // memset of the 8 MB fc1 gradient per step (the DQN's Adam zeroes gradients as it reads them).
+  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
+  if (!accumulate)
+    for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
+  for (uint32_t n = 0; n < d.batch; ++n) {
+    const float* row = dy + static_cast<size_t>(n) * ldy;
+    for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
+  }
+  if (dx == nullptr) return;
+  // dx (in x N) = W (in x out) * dy (out x N)
+  gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
+}
+
+void relu_f32_forward(float* x, size_t n) {
+  for (size_t i = 0; i < n; ++i) x[i] = x[i] > 0.0f ? x[i] : 0.0f;
+}
+
+void relu_f32_backward(const float* y, float* dy, size_t n) {
+  for (size_t i = 0; i < n; ++i) dy[i] = y[i] > 0.0f ? dy[i] : 0.0f;
+}
+
+float huber_f32_forward(const float* pred, const float* target, uint32_t n, float delta) {
+  double sum = 0.0;
+  for (uint32_t i = 0; i < n; ++i) {
+    const float e = pred[i] - target[i];
+    const float a = std::fabs(e);
+    sum += a < delta ? 0.5 * static_cast<double>(e) * e / delta : static_cast<double>(a) - 0.5 * delta;
+  }
+  return n ? static_cast<float>(sum / n) : 0.0f;
+}
+
+void huber_f32_backward(const float* pred, const float* target, uint32_t n, float delta, float* dpred) {
+  const float inv_n = n ? 1.0f / static_cast<float>(n) : 0.0f;
+  for (uint32_t i = 0; i < n; ++i) {
+    const float e = pred[i] - target[i];
+    const float g = std::fabs(e) < delta ? e / delta : (e > 0.0f ? 1.0f : -1.0f);
+    dpred[i] = g * inv_n;
+  }
+}
+
+}  // namespace nn
+}  // namespace sf
