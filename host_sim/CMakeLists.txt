@@ -47,7 +47,3 @@ target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohman
                       PRIVATE ccd PNG::PNG slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_sim)
 target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
-
-# Environment throughput (not a test): physics / geometry / rendering split.
-add_executable(sim_bench bench/sim_bench.cpp)
-target_link_libraries(sim_bench PRIVATE host_sim benchmark::benchmark slowfeat_warnings)

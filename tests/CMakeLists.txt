@@ -71,10 +71,6 @@ slowfeat_test(features_test
   SOURCES features/batch_test.cpp features/incsfa_test.cpp features/projection_test.cpp
   LIBS firmware_core host_io)
 slowfeat_test(features_no_heap_test SOURCES features/no_heap_test.cpp LIBS firmware_core slowfeat_alloc_counter)
-# Benchmark of the feature module (built in the host preset, not run by ctest; see
-# tools/bench/compare_mdp.py).
-add_executable(features_bench ${PROJECT_SOURCE_DIR}/tools/bench/features_bench.cpp)
-target_link_libraries(features_bench PRIVATE firmware_core host_io benchmark::benchmark slowfeat_warnings)
 # `slowfeat features`: fit on the golden set, apply in Q15, refuse a k above the rank.
 set(FEATURES_DATA ${PROJECT_SOURCE_DIR}/tests/data/features)
 add_test(NAME app.features.fit_sfa

@@ -4,7 +4,7 @@ same machine, same invocation; peers run once on OpenBLAS and once on the refere
 BLAS, with the same thread count as ours (1 by default: slowfeat's solvers are single-threaded).
 
     env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /usr/bin/python3 tools/bench/compare_mdp.py \
-        [--bench build/host/tests/features_bench] [--bench build/host-native/tests/features_bench] \
+        [--bench build/host/bench/features_bench] [--bench build/host-native/bench/features_bench] \
         [--slowfeat build/host/host_sim/slowfeat] [--repeats 5] [--threads 1]
 
 Prints a Markdown table: median wall time (or updates per second), ours vs peer, ratio.
@@ -185,7 +185,7 @@ def main():
     if args.peer_worker:
         peer_worker(args)
         return
-    benches = args.bench or ["build/host/tests/features_bench"]
+    benches = args.bench or ["build/host/bench/features_bench"]
     with tempfile.TemporaryDirectory() as tmp:
         args.x, args.l = os.path.join(tmp, "x.npy"), os.path.join(tmp, "l.npy")
         make_data(args.x, args.l)

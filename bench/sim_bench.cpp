@@ -1,7 +1,7 @@
 // Environment throughput (benchmark, not a test): full env steps (physics + IK + geometry +
 // rendering) and the split into its parts, on states from a random-action episode.
 // Argument task: 0 = primary, 1 = secondary.
-//   build/host/host_sim/sim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/host/bench/sim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <memory>
