@@ -7,24 +7,13 @@
 
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/geometry.h"
+#include "hand_made_config.h"
 
 namespace {
 
 using namespace sf::sim;
 
-// A valid hand-made primary configuration (used by several tests).
-Config base_config() {
-  Config c;
-  c.task = Task::kPrimary;
-  c.tip_start = {-0.30, 0.0};
-  c.goal = {0.30, 0.0};
-  c.obstacle_position = {0.0, 0.15};
-  c.obstacle_angle = 0.0;
-  c.distractor_position = {Vec2{-0.2, -0.35}, Vec2{0.0, -0.35}, Vec2{0.2, -0.35}};
-  c.distractor_velocity = {Vec2{0.01, 0.0}, Vec2{0.0, 0.01}, Vec2{-0.006, 0.008}};
-  c.distractor_colour_seed = 42;
-  return c;
-}
+Config base_config() { return hand_made_primary_config(); }
 
 // Expects validate_config to reject `c` with a message containing `field`.
 void expect_rejected(const Config& c, const std::string& field) {

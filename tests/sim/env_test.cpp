@@ -10,25 +10,13 @@
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/geometry.h"
 #include "slowfeat/sim/world.h"
+#include "hand_made_config.h"
 
 namespace {
 
 using namespace sf::sim;
 
-// Primary task: the tip runs along y = 0 from x = -0.30 to the goal at x = 0.30, passing
-// 15 cm below the obstacle centroid (inside tau = 0.21 for |x| < 0.147).
-Config corridor_config() {
-  Config c;
-  c.task = Task::kPrimary;
-  c.tip_start = {-0.30, 0.0};
-  c.goal = {0.30, 0.0};
-  c.obstacle_position = {0.0, 0.15};
-  c.obstacle_angle = 0.0;
-  c.distractor_position = {Vec2{-0.2, -0.35}, Vec2{0.0, -0.35}, Vec2{0.2, -0.35}};
-  c.distractor_velocity = {Vec2{0.01, 0.0}, Vec2{0.0, 0.01}, Vec2{-0.006, 0.008}};
-  c.distractor_colour_seed = 42;
-  return c;
-}
+Config corridor_config() { return hand_made_primary_config(); }
 
 double d_obstacle(double x) { return std::hypot(x, 0.15); }
 
