@@ -49,7 +49,7 @@ if [ -n "$su_files" ]; then
   frames=$(cat $su_files | awk -F'\t' -v root="$here/" '{ sub(root, "", $1); print $2 "\t" $3 "\t" $1 }' | sort -rn -k1,1 | uniq)
   # Here-strings, not pipes from echo: under pipefail, head/grep -q closing early would kill
   # echo with SIGPIPE and fail the check at random.
-  head -n 10 <<<"$frames" | awk -F'\t' '{ printf "%8d  %-8s %s\n", $1, $2, $3 }'
+  head -n 10 <<<"$frames" | awk -F'\t' '{ printf "%8d  %-8s %.160s\n", $1, $2, $3 }'
   worst_frame=$(head -n 1 <<<"$frames" | cut -f1)
   if grep -q $'\tdynamic' <<<"$frames"; then echo "note: some frames are dynamic (alloca/VLA)"; fi
 else

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: sets up if needed, builds, and runs what the program can do so far.
-# Today that is the firmware self-test on the emulated Cortex-M7 board plus the memory budget
-# report; the quick experiment (SPEC section 7) takes its place once it exists.
+# Until the quick experiment (SPEC section 7) exists, that is: the firmware self-test on the
+# emulated Cortex-M7 board and its memory budget, an episode of each task in the twin (frames,
+# strip, GIF), and the Q-network's memory table.
 #
 #   tools/run.sh [OUT_DIR]     default OUT_DIR: runs/<date>-<time>
 set -euo pipefail
@@ -24,6 +25,14 @@ build/host/host_sim/slowfeat selftest >"$out/selftest-host.log" || status=$?
 tail -n 1 "$out/selftest-host.log"
 echo "== memory budget of the firmware image =="
 tools/budget.sh --check firmware_core/budgets.txt "$image" build/cortex-m7 | tee "$out/budget.txt" || status=$?
+slowfeat=build/host/host_sim/slowfeat
+for task in primary secondary; do
+  echo "== the twin: one $task-task episode, scripted toward the goal =="
+  "$slowfeat" render --task "$task" --policy toward-goal --every 4 --out "$out/twin-$task" || status=$?
+done
+echo "== Q-network memory (paper configuration) =="
+"$slowfeat" net info --config paper | tee "$out/net-info.txt" || status=$?
 echo
-echo "run.sh: outputs in $out/ (selftest-cortex-m7.log, selftest-host.log, budget.txt)"
+echo "run.sh: outputs in $out/ (selftest-cortex-m7.log, selftest-host.log, budget.txt,"
+echo "        twin-primary/ and twin-secondary/ frames, strips and GIFs, net-info.txt)"
 exit "$status"
