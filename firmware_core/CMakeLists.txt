@@ -41,6 +41,12 @@ if(NOT CMAKE_CROSSCOMPILING)
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(src/nn/cnn.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/optim.cpp
                                 PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized")
+    # The feature solvers' covariance accumulation (rank-k updates) and eigen-solves gain 2-3x
+    # the same way (docs/features.md). Their Eigen gets its own namespace name through a macro.
+    set_source_files_properties(src/features/batch.cpp src/features/incsfa.cpp src/features/moments.cpp
+                                src/features/projection.cpp
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized"
+                                           COMPILE_DEFINITIONS "Eigen=sf_features_Eigen")
   endif()
 endif()
 
