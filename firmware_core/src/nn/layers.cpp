@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "linear_avx512.h"
+
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -46,6 +48,12 @@ void gather_stride2(const float* src, float* out, uint32_t count) {
 #endif
   for (; j < count; ++j) out[j] = src[2 * j];
 }
+
+#if SF_NN_LINEAR_AVX512
+// Weight matrices at least this big (floats) use the packing-free kernels: there packing W
+// costs more than the small operand's re-reads from L2. (fc1 of the paper net: 2 M floats.)
+constexpr size_t kDirectLinearMinWeights = 64u * 1024u;
+#endif
 
 }  // namespace
 
@@ -201,6 +209,13 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
   const uint32_t ldy = d.y_stride();
+#if SF_NN_LINEAR_AVX512
+  // Large layers (fc1): W read in place, no packing (see linear_avx512.h).
+  if (d.batch > 1 && d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
+    avx512::linear_forward(d.batch, d.in, d.out, x, d.x_stride(), w, b, y, ldy);
+    return;
+  }
+#endif
   if (d.batch > 1 && s.result != nullptr && s.result_floats >= static_cast<size_t>(d.batch) * d.out) {
     // y^T (N x out) = x^T (N x in) * W^T... as column-major: t (N x out) = op(x) * Wc with
     // Wc = W viewed as (in x out) column-major. The big W is then packed as a plain
@@ -230,6 +245,12 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
     for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
   }
   if (dx == nullptr) return;
+#if SF_NN_LINEAR_AVX512
+  if (d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
+    avx512::linear_backward_dx(d.batch, d.in, d.out, dy, ldy, w, dx, ldx);
+    return;
+  }
+#endif
   // dx (in x N) = W (in x out) * dy (out x N)
   gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
 }
