@@ -55,9 +55,77 @@ void gather_stride2(const float* src, float* out, uint32_t count) {
 constexpr size_t kDirectLinearMinWeights = 64u * 1024u;
 #endif
 
+#if defined(__AVX512F__)
+// The paper network's convolutions (3x3, stride 2, pad 1, in_w = 2 out_w, out_w a multiple
+// of 8): the three kw rows of a (ci, kh) patch row all read the same input row ih, at
+// 2 ow - 1, 2 ow, 2 ow + 1. One pass splits the input row into its odd and even columns:
+// kw = 1 is the even half, kw = 2 the odd half, kw = 0 the odd half shifted right by one
+// (its ow = 0 entry is the left padding).
+bool im2col_s2k3_applies(const Conv2dDims& d) {
+  return d.kernel == 3 && d.stride == 2 && d.pad == 1 && d.in_w == 2 * d.out_w() && d.out_w() % 8 == 0 &&
+         d.in_h == 2 * d.out_h();
+}
+
+void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  const __m512 zero = _mm512_setzero_ps();
+  // Outputs per step: 16, or 8 for an 8-wide row (the half-width store mask).
+  const uint32_t step = ow_n >= 16 ? 16 : 8;
+  const __mmask16 store = static_cast<__mmask16>(step == 16 ? 0xffffu : 0x00ffu);
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    for (uint32_t kh = 0; kh < 3; ++kh) {
+      float* r0 = col + (static_cast<size_t>(ci) * 3 + kh) * 3 * ld;
+      float* r1 = r0 + ld;
+      float* r2 = r1 + ld;
+      for (uint32_t n = 0; n < n_count; ++n) {
+        const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n0 + n) * plane;
+        for (uint32_t oh = 0; oh < oh_n; ++oh) {
+          const size_t at = (static_cast<size_t>(n) * oh_n + oh) * ow_n;
+          const int64_t ih = static_cast<int64_t>(2 * oh + kh) - 1;
+          if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) {
+            for (uint32_t j = 0; j < ow_n; j += step) {
+              _mm512_mask_storeu_ps(r0 + at + j, store, zero);
+              _mm512_mask_storeu_ps(r1 + at + j, store, zero);
+              _mm512_mask_storeu_ps(r2 + at + j, store, zero);
+            }
+            continue;
+          }
+          const float* src = src_plane + static_cast<size_t>(ih) * d.in_w;
+          __m512 prev = zero;  // odd half of the previous step (left padding at first)
+          for (uint32_t j = 0; j < ow_n; j += step) {
+            const __m512 a = _mm512_loadu_ps(src + 2 * j);
+            const __m512 b = step == 16 ? _mm512_loadu_ps(src + 2 * j + 16) : zero;
+            const __m512 ev = _mm512_permutex2var_ps(a, even, b);
+            const __m512 od = _mm512_permutex2var_ps(a, odd, b);
+            // [prev[step-1], od[0 .. step-2]]: src[2 ow - 1].
+            const __m512 sh = step == 16 ? _mm512_castsi512_ps(_mm512_alignr_epi32(
+                                               _mm512_castps_si512(od), _mm512_castps_si512(prev), 15))
+                                         : _mm512_castsi512_ps(_mm512_alignr_epi32(
+                                               _mm512_castps_si512(od), _mm512_castps_si512(zero), 15));
+            _mm512_mask_storeu_ps(r0 + at + j, store, sh);
+            _mm512_mask_storeu_ps(r1 + at + j, store, ev);
+            _mm512_mask_storeu_ps(r2 + at + j, store, od);
+            prev = od;
+          }
+        }
+      }
+    }
+  }
+}
+#endif
+
 }  // namespace
 
 void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+#if defined(__AVX512F__)
+  if (im2col_s2k3_applies(d)) {
+    im2col_s2k3(d, in, n0, n_count, col, ld);
+    return;
+  }
+#endif
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
   const size_t cols = ld, plane = static_cast<size_t>(d.in_h) * d.in_w;
   for (uint32_t ci = 0; ci < d.in_c; ++ci) {
