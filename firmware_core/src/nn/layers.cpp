@@ -166,7 +166,64 @@ namespace {
 
 // col2im for samples [n0, n0 + count) from a column block whose rows have stride `ld` and
 // start at that block's first column; zeroes and fills only those samples' planes of din.
+#if defined(__AVX512F__)
+// col2im for im2col_s2k3's case, written row by row of din (no zero-fill, no scatter): input
+// row ih receives kh = 1 of output row ih/2 when ih is even, kh = 0 of (ih+1)/2 and kh = 2 of
+// (ih-1)/2 when odd; within a row, even column 2 ow gets the kw = 1 entry of ow and odd
+// column 2 ow + 1 the kw = 2 entry of ow plus the kw = 0 entry of ow + 1.
+void col2im_s2k3(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const __m512i lo_idx = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const __m512i hi_idx = _mm512_setr_epi32(8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  const uint32_t step = ow_n >= 16 ? 16 : 8;
+  const __mmask16 full = static_cast<__mmask16>(step == 16 ? 0xffffu : 0x00ffu);
+  const __mmask16 last = static_cast<__mmask16>(full >> 1);  // r0[ow + 1] beyond the row
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    const float* rows = col + static_cast<size_t>(ci) * 9 * ld;  // (kh, kw) row = rows + (3 kh + kw) ld
+    for (uint32_t j = 0; j < count; ++j) {
+      float* dst_plane = din + (static_cast<size_t>(ci) * d.batch + n0 + j) * plane;
+      for (uint32_t ih = 0; ih < d.in_h; ++ih) {
+        // Up to two (kh, oh) sources for this row.
+        uint32_t kh_a = 1, oh_a = ih / 2, kh_b = 0, oh_b = 0;
+        bool has_a = true, has_b = false;
+        if (ih % 2 == 1) {
+          kh_a = 2, oh_a = (ih - 1) / 2;
+          if ((ih + 1) / 2 < oh_n) has_b = true, kh_b = 0, oh_b = (ih + 1) / 2;
+        }
+        float* dst = dst_plane + static_cast<size_t>(ih) * d.in_w;
+        const size_t at_a = (static_cast<size_t>(j) * oh_n + oh_a) * ow_n;
+        const size_t at_b = (static_cast<size_t>(j) * oh_n + oh_b) * ow_n;
+        for (uint32_t q = 0; q < ow_n; q += step) {
+          const __mmask16 shifted = q + step < ow_n ? full : last;
+          __m512 ev = _mm512_setzero_ps(), od = _mm512_setzero_ps();
+          if (has_a) {
+            const float* r = rows + 3 * kh_a * ld + at_a + q;
+            ev = _mm512_maskz_loadu_ps(full, r + ld);
+            od = _mm512_add_ps(_mm512_maskz_loadu_ps(full, r + 2 * ld), _mm512_maskz_loadu_ps(shifted, r + 1));
+          }
+          if (has_b) {
+            const float* r = rows + 3 * kh_b * ld + at_b + q;
+            ev = _mm512_add_ps(ev, _mm512_maskz_loadu_ps(full, r + ld));
+            od = _mm512_add_ps(od, _mm512_add_ps(_mm512_maskz_loadu_ps(full, r + 2 * ld),
+                                                 _mm512_maskz_loadu_ps(shifted, r + 1)));
+          }
+          _mm512_storeu_ps(dst + 2 * q, _mm512_permutex2var_ps(ev, lo_idx, od));
+          if (step == 16) _mm512_storeu_ps(dst + 2 * q + 16, _mm512_permutex2var_ps(ev, hi_idx, od));
+        }
+      }
+    }
+  }
+}
+#endif
+
 void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
+#if defined(__AVX512F__)
+  if (im2col_s2k3_applies(d)) {
+    col2im_s2k3(d, col, ld, n0, count, din);
+    return;
+  }
+#endif
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
   const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
   for (uint32_t ci = 0; ci < d.in_c; ++ci)
