@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__AVX512VBMI__)
+#include <immintrin.h>
+#endif
+
 namespace sf {
 namespace nn {
 
@@ -69,7 +73,24 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
       float* r = x0 + (0 * static_cast<size_t>(n) + i) * pixels;
       float* g = x0 + (1 * static_cast<size_t>(n) + i) * pixels;
       float* b = x0 + (2 * static_cast<size_t>(n) + i) * pixels;
-      for (uint32_t p = 0; p < pixels; ++p) {
+      uint32_t p = 0;
+#if defined(__AVX512VBMI__)
+      // 16 pixels per step: one byte permute splits 48 interleaved bytes into the R, G and B
+      // lanes; then u8 -> i32 -> float (exact) times the scale, the same bits as the loop.
+      const __m512i split = _mm512_set_epi8(
+          0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 47, 44, 41, 38, 35, 32, 29, 26, 23, 20, 17, 14, 11, 8, 5,
+          2, 46, 43, 40, 37, 34, 31, 28, 25, 22, 19, 16, 13, 10, 7, 4, 1, 45, 42, 39, 36, 33, 30, 27, 24, 21, 18, 15,
+          12, 9, 6, 3, 0);
+      const __m512 vs = _mm512_set1_ps(scale);
+      for (; p + 16 <= pixels; p += 16) {
+        const __m512i raw = _mm512_maskz_loadu_epi8(0xffffffffffffull, f + 3 * p);
+        const __m512i planar = _mm512_permutexvar_epi8(split, raw);
+        _mm512_storeu_ps(r + p, _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm512_castsi512_si128(planar))), vs));
+        _mm512_storeu_ps(g + p, _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm512_extracti32x4_epi32(planar, 1))), vs));
+        _mm512_storeu_ps(b + p, _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm512_extracti32x4_epi32(planar, 2))), vs));
+      }
+#endif
+      for (; p < pixels; ++p) {
         r[p] = static_cast<float>(f[3 * p]) * scale;
         g[p] = static_cast<float>(f[3 * p + 1]) * scale;
         b[p] = static_cast<float>(f[3 * p + 2]) * scale;
