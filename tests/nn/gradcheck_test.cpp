@@ -145,6 +145,45 @@ TEST(GradCheck, Linear) {
   EXPECT_LT(sf::test::rel_err(dxs.data(), num.data(), num.size()), 1e-3);
 }
 
+// A layer big enough for the packing-free AVX-512 kernels (>= 64 Ki weights, see
+// linear_avx512.h), with a batch (13 = 8 + 4 + 1) and sizes (out 70 = 48 + 22 rows, in
+// 1024 = 21 * 48 + 16) that exercise every tile and remainder, and strided rows; checked
+// against a double-precision reference (on other hosts this checks Eigen's path).
+TEST(GradCheck, LargeLinearMatchesDoubleReference) {
+  Panels p;
+  sf::Pcg32 rng(31);
+  const uint32_t n_b = 13, in = 1024, out = 70, ldx = 1040, ldy = 72;
+  const sf::nn::LinearDims d{n_b, in, out, ldx, ldy};
+  std::vector<float> x = randn(static_cast<size_t>(n_b) * ldx, rng), w = randn(static_cast<size_t>(out) * in, rng);
+  std::vector<float> b = randn(out, rng), dy = randn(static_cast<size_t>(n_b) * ldy, rng);
+  std::vector<float> y(static_cast<size_t>(n_b) * ldy, 0.0f), dw(w.size(), 0.0f), db(out), dx(x.size(), 0.0f);
+  sf::nn::linear_f32_forward(d, x.data(), w.data(), b.data(), y.data(), p.scratch);
+  sf::nn::linear_f32_backward(d, x.data(), w.data(), dy.data(), dw.data(), db.data(), dx.data(), p.scratch);
+  double ey = 0.0, edx = 0.0, edw = 0.0;
+  for (uint32_t n = 0; n < n_b; ++n)
+    for (uint32_t o = 0; o < out; ++o) {
+      double acc = b[o];
+      for (uint32_t i = 0; i < in; ++i) acc += static_cast<double>(x[n * ldx + i]) * w[o * in + i];
+      ey = std::fmax(ey, std::fabs(y[n * ldy + o] - acc));
+    }
+  for (uint32_t n = 0; n < n_b; ++n)
+    for (uint32_t i = 0; i < in; ++i) {
+      double acc = 0.0;
+      for (uint32_t o = 0; o < out; ++o) acc += static_cast<double>(dy[n * ldy + o]) * w[o * in + i];
+      edx = std::fmax(edx, std::fabs(dx[n * ldx + i] - acc));
+    }
+  for (uint32_t o = 0; o < out; ++o)
+    for (uint32_t i = 0; i < in; ++i) {
+      double acc = 0.0;
+      for (uint32_t n = 0; n < n_b; ++n) acc += static_cast<double>(dy[n * ldy + o]) * x[n * ldx + i];
+      edw = std::fmax(edw, std::fabs(dw[o * in + i] - acc));
+    }
+  // Sums of 1024 (70, 13) unit-variance products: float rounding stays well below these.
+  EXPECT_LT(ey, 1e-3);
+  EXPECT_LT(edx, 2e-4);
+  EXPECT_LT(edw, 5e-5);
+}
+
 TEST(GradCheck, ReluAndHuber) {
   sf::Pcg32 rng(13);
   std::vector<float> x = randn(64, rng);
