@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "linear_avx512.h"
+
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -47,9 +49,83 @@ void gather_stride2(const float* src, float* out, uint32_t count) {
   for (; j < count; ++j) out[j] = src[2 * j];
 }
 
+#if SF_NN_LINEAR_AVX512
+// Weight matrices at least this big (floats) use the packing-free kernels: there packing W
+// costs more than the small operand's re-reads from L2. (fc1 of the paper net: 2 M floats.)
+constexpr size_t kDirectLinearMinWeights = 64u * 1024u;
+#endif
+
+#if defined(__AVX512F__)
+// The paper network's convolutions (3x3, stride 2, pad 1, in_w = 2 out_w, out_w a multiple
+// of 8): the three kw rows of a (ci, kh) patch row all read the same input row ih, at
+// 2 ow - 1, 2 ow, 2 ow + 1. One pass splits the input row into its odd and even columns:
+// kw = 1 is the even half, kw = 2 the odd half, kw = 0 the odd half shifted right by one
+// (its ow = 0 entry is the left padding).
+bool im2col_s2k3_applies(const Conv2dDims& d) {
+  return d.kernel == 3 && d.stride == 2 && d.pad == 1 && d.in_w == 2 * d.out_w() && d.out_w() % 8 == 0 &&
+         d.in_h == 2 * d.out_h();
+}
+
+void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  const __m512 zero = _mm512_setzero_ps();
+  // Outputs per step: 16, or 8 for an 8-wide row (the half-width store mask).
+  const uint32_t step = ow_n >= 16 ? 16 : 8;
+  const __mmask16 store = static_cast<__mmask16>(step == 16 ? 0xffffu : 0x00ffu);
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    for (uint32_t kh = 0; kh < 3; ++kh) {
+      float* r0 = col + (static_cast<size_t>(ci) * 3 + kh) * 3 * ld;
+      float* r1 = r0 + ld;
+      float* r2 = r1 + ld;
+      for (uint32_t n = 0; n < n_count; ++n) {
+        const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n0 + n) * plane;
+        for (uint32_t oh = 0; oh < oh_n; ++oh) {
+          const size_t at = (static_cast<size_t>(n) * oh_n + oh) * ow_n;
+          const int64_t ih = static_cast<int64_t>(2 * oh + kh) - 1;
+          if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) {
+            for (uint32_t j = 0; j < ow_n; j += step) {
+              _mm512_mask_storeu_ps(r0 + at + j, store, zero);
+              _mm512_mask_storeu_ps(r1 + at + j, store, zero);
+              _mm512_mask_storeu_ps(r2 + at + j, store, zero);
+            }
+            continue;
+          }
+          const float* src = src_plane + static_cast<size_t>(ih) * d.in_w;
+          __m512 prev = zero;  // odd half of the previous step (left padding at first)
+          for (uint32_t j = 0; j < ow_n; j += step) {
+            const __m512 a = _mm512_loadu_ps(src + 2 * j);
+            const __m512 b = step == 16 ? _mm512_loadu_ps(src + 2 * j + 16) : zero;
+            const __m512 ev = _mm512_permutex2var_ps(a, even, b);
+            const __m512 od = _mm512_permutex2var_ps(a, odd, b);
+            // [prev[step-1], od[0 .. step-2]]: src[2 ow - 1].
+            const __m512 sh = step == 16 ? _mm512_castsi512_ps(_mm512_alignr_epi32(
+                                               _mm512_castps_si512(od), _mm512_castps_si512(prev), 15))
+                                         : _mm512_castsi512_ps(_mm512_alignr_epi32(
+                                               _mm512_castps_si512(od), _mm512_castps_si512(zero), 15));
+            _mm512_mask_storeu_ps(r0 + at + j, store, sh);
+            _mm512_mask_storeu_ps(r1 + at + j, store, ev);
+            _mm512_mask_storeu_ps(r2 + at + j, store, od);
+            prev = od;
+          }
+        }
+      }
+    }
+  }
+}
+#endif
+
 }  // namespace
 
 void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+#if defined(__AVX512F__)
+  if (im2col_s2k3_applies(d)) {
+    im2col_s2k3(d, in, n0, n_count, col, ld);
+    return;
+  }
+#endif
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
   const size_t cols = ld, plane = static_cast<size_t>(d.in_h) * d.in_w;
   for (uint32_t ci = 0; ci < d.in_c; ++ci) {
@@ -90,7 +166,64 @@ namespace {
 
 // col2im for samples [n0, n0 + count) from a column block whose rows have stride `ld` and
 // start at that block's first column; zeroes and fills only those samples' planes of din.
+#if defined(__AVX512F__)
+// col2im for im2col_s2k3's case, written row by row of din (no zero-fill, no scatter): input
+// row ih receives kh = 1 of output row ih/2 when ih is even, kh = 0 of (ih+1)/2 and kh = 2 of
+// (ih-1)/2 when odd; within a row, even column 2 ow gets the kw = 1 entry of ow and odd
+// column 2 ow + 1 the kw = 2 entry of ow plus the kw = 0 entry of ow + 1.
+void col2im_s2k3(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const __m512i lo_idx = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const __m512i hi_idx = _mm512_setr_epi32(8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  const uint32_t step = ow_n >= 16 ? 16 : 8;
+  const __mmask16 full = static_cast<__mmask16>(step == 16 ? 0xffffu : 0x00ffu);
+  const __mmask16 last = static_cast<__mmask16>(full >> 1);  // r0[ow + 1] beyond the row
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    const float* rows = col + static_cast<size_t>(ci) * 9 * ld;  // (kh, kw) row = rows + (3 kh + kw) ld
+    for (uint32_t j = 0; j < count; ++j) {
+      float* dst_plane = din + (static_cast<size_t>(ci) * d.batch + n0 + j) * plane;
+      for (uint32_t ih = 0; ih < d.in_h; ++ih) {
+        // Up to two (kh, oh) sources for this row.
+        uint32_t kh_a = 1, oh_a = ih / 2, kh_b = 0, oh_b = 0;
+        bool has_a = true, has_b = false;
+        if (ih % 2 == 1) {
+          kh_a = 2, oh_a = (ih - 1) / 2;
+          if ((ih + 1) / 2 < oh_n) has_b = true, kh_b = 0, oh_b = (ih + 1) / 2;
+        }
+        float* dst = dst_plane + static_cast<size_t>(ih) * d.in_w;
+        const size_t at_a = (static_cast<size_t>(j) * oh_n + oh_a) * ow_n;
+        const size_t at_b = (static_cast<size_t>(j) * oh_n + oh_b) * ow_n;
+        for (uint32_t q = 0; q < ow_n; q += step) {
+          const __mmask16 shifted = q + step < ow_n ? full : last;
+          __m512 ev = _mm512_setzero_ps(), od = _mm512_setzero_ps();
+          if (has_a) {
+            const float* r = rows + 3 * kh_a * ld + at_a + q;
+            ev = _mm512_maskz_loadu_ps(full, r + ld);
+            od = _mm512_add_ps(_mm512_maskz_loadu_ps(full, r + 2 * ld), _mm512_maskz_loadu_ps(shifted, r + 1));
+          }
+          if (has_b) {
+            const float* r = rows + 3 * kh_b * ld + at_b + q;
+            ev = _mm512_add_ps(ev, _mm512_maskz_loadu_ps(full, r + ld));
+            od = _mm512_add_ps(od, _mm512_add_ps(_mm512_maskz_loadu_ps(full, r + 2 * ld),
+                                                 _mm512_maskz_loadu_ps(shifted, r + 1)));
+          }
+          _mm512_storeu_ps(dst + 2 * q, _mm512_permutex2var_ps(ev, lo_idx, od));
+          if (step == 16) _mm512_storeu_ps(dst + 2 * q + 16, _mm512_permutex2var_ps(ev, hi_idx, od));
+        }
+      }
+    }
+  }
+}
+#endif
+
 void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0, uint32_t count, float* din) {
+#if defined(__AVX512F__)
+  if (im2col_s2k3_applies(d)) {
+    col2im_s2k3(d, col, ld, n0, count, din);
+    return;
+  }
+#endif
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w(), k = d.kernel;
   const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
   for (uint32_t ci = 0; ci < d.in_c; ++ci)
@@ -201,6 +334,13 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
   const uint32_t ldy = d.y_stride();
+#if SF_NN_LINEAR_AVX512
+  // Large layers (fc1): W read in place, no packing (see linear_avx512.h).
+  if (d.batch > 1 && d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
+    avx512::linear_forward(d.batch, d.in, d.out, x, d.x_stride(), w, b, y, ldy);
+    return;
+  }
+#endif
   if (d.batch > 1 && s.result != nullptr && s.result_floats >= static_cast<size_t>(d.batch) * d.out) {
     // y^T (N x out) = x^T (N x in) * W^T... as column-major: t (N x out) = op(x) * Wc with
     // Wc = W viewed as (in x out) column-major. The big W is then packed as a plain
@@ -230,6 +370,12 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
     for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
   }
   if (dx == nullptr) return;
+#if SF_NN_LINEAR_AVX512
+  if (d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
+    avx512::linear_backward_dx(d.batch, d.in, d.out, dy, ldy, w, dx, ldx);
+    return;
+  }
+#endif
   // dx (in x N) = W (in x out) * dy (out x N)
   gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
 }
