@@ -18,21 +18,8 @@ namespace {
 
 const std::string kData = std::string(SLOWFEAT_SOURCE_DIR) + "/tests/data/features/";
 
-struct Fitted {
-  std::vector<uint8_t> memory;
-  Projection proj;
-};
-
-// Owns an arena big enough for one projection.
-Fitted make_storage(uint32_t d, uint32_t k) {
-  Fitted f;
-  f.memory.resize(Projection::arena_bytes(d, k));
-  Arena arena(f.memory.data(), f.memory.size());
-  Result<Projection> p = Projection::allocate(arena, d, k);
-  EXPECT_TRUE(p.is_ok());
-  f.proj = p.value();
-  return f;
-}
+using Fitted = test::OwnedProjection;
+Fitted make_storage(uint32_t d, uint32_t k) { return test::owned_projection(d, k); }
 
 struct Golden {
   host::NpyArray x, lengths, sfa_y, sfa_delta, pca_y, pca_var;

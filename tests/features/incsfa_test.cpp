@@ -15,18 +15,8 @@ namespace sf {
 namespace features {
 namespace {
 
-struct Owned {
-  std::vector<uint8_t> memory;
-  Projection proj;
-};
-
-Owned projection_storage(uint32_t d, uint32_t k) {
-  Owned o;
-  o.memory.resize(Projection::arena_bytes(d, k));
-  Arena arena(o.memory.data(), o.memory.size());
-  o.proj = Projection::allocate(arena, d, k).value();
-  return o;
-}
+using Owned = test::OwnedProjection;
+Owned projection_storage(uint32_t d, uint32_t k) { return test::owned_projection(d, k); }
 
 Owned batch_sfa(const std::vector<float>& x, size_t rows, uint32_t d, uint32_t k) {
   std::vector<double> storage(MomentsAccumulator::storage_doubles(d));

@@ -7,21 +7,16 @@
 
 #include "slowfeat/features/projection.h"
 #include "slowfeat/core/rng.h"
+#include "test_util.h"
 
 namespace sf {
 namespace features {
 namespace {
 
-struct Owned {
-  std::vector<uint8_t> memory;
-  Projection proj;
-};
+using Owned = test::OwnedProjection;
 
 Owned random_projection(uint32_t d, uint32_t k, uint64_t seed) {
-  Owned o;
-  o.memory.resize(Projection::arena_bytes(d, k) + QuantizedProjection::arena_bytes(d, k));
-  Arena arena(o.memory.data(), o.memory.size());
-  o.proj = Projection::allocate(arena, d, k).value();
+  Owned o = test::owned_projection(d, k, QuantizedProjection::arena_bytes(d, k));
   Pcg32 rng(seed);
   for (float& v : o.proj.mean) v = rng.normal(3.0f, 1.0f);
   for (float& v : o.proj.matrix) v = rng.normal() / std::sqrt(static_cast<float>(d));

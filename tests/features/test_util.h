@@ -5,10 +5,27 @@
 #include <cstdint>
 #include <vector>
 
+#include "slowfeat/core/arena.h"
 #include "slowfeat/core/rng.h"
+#include "slowfeat/features/projection.h"
 
 namespace sf {
 namespace test {
+
+// A projection together with the memory it lives in (tests only: the library never owns memory).
+struct OwnedProjection {
+  std::vector<uint8_t> memory;
+  features::Projection proj;
+};
+
+// Storage for one D x k projection, plus `extra_bytes` of arena after it for the caller.
+inline OwnedProjection owned_projection(uint32_t d, uint32_t k, size_t extra_bytes = 0) {
+  OwnedProjection o;
+  o.memory.resize(features::Projection::arena_bytes(d, k) + extra_bytes);
+  Arena arena(o.memory.data(), o.memory.size());
+  o.proj = features::Projection::allocate(arena, d, k).value();
+  return o;
+}
 
 // Pearson correlation of column a of A (rows x ca) and column b of B (rows x cb), row-major.
 template <typename TA, typename TB>
