@@ -37,19 +37,29 @@ inline void store_row_raw(const double* v, uint32_t stride, uint32_t n, Projecti
   for (uint32_t i = 0; i < n; ++i) dst[i] = static_cast<float>(sign * v[i * stride]);
 }
 
+// The first steps of both fits: validate, eigen-decompose the covariance (ascending
+// eigenvalues in ws.val, vectors in the columns of ws.vec), and return its trace.
+template <uint32_t D>
+Status covariance_eigen(const MomentsAccumulator& m, const FitOptions& opt, FixedWorkspace<D>& ws,
+                        Projection& out, double& trace) {
+  SF_RETURN_IF_ERROR(check_common(m, opt, out));
+  if (m.dim() != D) return Status(StatusCode::kShapeMismatch, "fit: accumulator dim differs from D");
+  SF_RETURN_IF_ERROR(m.covariance(Span<double>(ws.c, D * D)));
+  trace = 0;
+  for (uint32_t i = 0; i < D; ++i) trace += ws.c[i * D + i];
+  SF_RETURN_IF_ERROR(jacobi_eigen_symmetric(ws.c, D, ws.val, ws.vec));
+  if (!(ws.val[D - 1] > 0)) return Status(StatusCode::kNumerical, "fit: data has zero variance");
+  return Status::ok();
+}
+
 }  // namespace detail
 
 template <uint32_t D>
 Status fit_pca_fixed(const MomentsAccumulator& m, const FitOptions& opt, FixedWorkspace<D>& ws, Projection& out,
                      FitReport* report) {
-  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
-  if (m.dim() != D) return Status(StatusCode::kShapeMismatch, "fit: accumulator dim differs from D");
-  SF_RETURN_IF_ERROR(m.covariance(Span<double>(ws.c, D * D)));
   double trace = 0;
-  for (uint32_t i = 0; i < D; ++i) trace += ws.c[i * D + i];
-  SF_RETURN_IF_ERROR(jacobi_eigen_symmetric(ws.c, D, ws.val, ws.vec));
+  SF_RETURN_IF_ERROR(detail::covariance_eigen(m, opt, ws, out, trace));
   const double lmax = ws.val[D - 1];
-  if (!(lmax > 0)) return Status(StatusCode::kNumerical, "pca: data has zero variance");
   uint32_t rank = 0;
   for (uint32_t i = 0; i < D; ++i)
     if (ws.val[i] > opt.rank_threshold * lmax) ++rank;
@@ -74,15 +84,10 @@ Status fit_pca_fixed(const MomentsAccumulator& m, const FitOptions& opt, FixedWo
 template <uint32_t D>
 Status fit_sfa_fixed(const MomentsAccumulator& m, const FitOptions& opt, FixedWorkspace<D>& ws, Projection& out,
                      FitReport* report) {
-  SF_RETURN_IF_ERROR(detail::check_common(m, opt, out));
-  if (m.dim() != D) return Status(StatusCode::kShapeMismatch, "fit: accumulator dim differs from D");
-  SF_RETURN_IF_ERROR(m.covariance(Span<double>(ws.c, D * D)));
-  SF_RETURN_IF_ERROR(m.derivative_moment(Span<double>(ws.cd, D * D)));
   double trace = 0;
-  for (uint32_t i = 0; i < D; ++i) trace += ws.c[i * D + i];
-  SF_RETURN_IF_ERROR(jacobi_eigen_symmetric(ws.c, D, ws.val, ws.vec));
+  SF_RETURN_IF_ERROR(detail::covariance_eigen(m, opt, ws, out, trace));
+  SF_RETURN_IF_ERROR(m.derivative_moment(Span<double>(ws.cd, D * D)));
   const double lmax = ws.val[D - 1];
-  if (!(lmax > 0)) return Status(StatusCode::kNumerical, "sfa: data has zero variance");
   uint32_t off = 0;
   while (off < D && !(ws.val[off] > opt.rank_threshold * lmax)) ++off;
   const uint32_t rank = D - off;
