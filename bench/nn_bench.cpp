@@ -62,6 +62,7 @@ void BM_TrainStep(benchmark::State& state) {
   c.replay_capacity = 512;
   c.tasks = tasks;
   c.learning_starts = 1u << 30;  // observe() only fills the buffer; the loop calls train_step()
+  c.epsilon_decay_steps = 1000;
   sf::host::ThreadPool pool(tasks);
   std::vector<uint8_t> mem(sf::rl::DqnAgent::arena_bytes(kShape, c) + 64);
   sf::Arena arena(mem.data(), mem.size());

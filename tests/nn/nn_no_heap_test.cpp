@@ -58,6 +58,8 @@ TEST(NnNoHeap, AgentStepsAndSaves) {
     c.train_every = 2;
     c.target_update_every = 25;
     c.double_dqn = true;
+    c.n_step = 3;
+    c.epsilon_decay_steps = 100;
     c.tasks = tasks;
     sf::host::ThreadPool pool(tasks);
     sf::test::OwnedArena mem(sf::rl::DqnAgent::arena_bytes(s, c));

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "corridor.h"
@@ -64,6 +65,49 @@ TEST(Replay, StoresEachFrameOnceAndLinksNextStates) {
     const sf::rl::Transition t = r.get(r.sample_index(rng));
     EXPECT_TRUE(*t.next_frame == *t.frame + 1 || (*t.frame == 21 && *t.next_frame == 30)) << int(*t.frame);
   }
+}
+
+TEST(Replay, NStepReturnsStayInsideTheEpisode) {
+  sf::test::OwnedArena mem(ReplayBuffer::arena_bytes(20, 1, 0));
+  ReplayBuffer r;
+  ASSERT_TRUE(r.init(20, 1, 0, mem.arena).is_ok());
+  uint8_t f = 0;
+  // Episode A (slots 0..3): rewards 1, 2, 4, terminated on the third step.
+  r.begin_episode(&f, nullptr);
+  r.add_step(0, 1.0f, false, &f, nullptr);
+  r.add_step(0, 2.0f, false, &f, nullptr);
+  r.add_step(0, 4.0f, true, &f, nullptr);
+  // Episode B (slots 4..6): rewards 8, 16, truncated (no terminal flag), then episode C open.
+  r.begin_episode(&f, nullptr);
+  r.add_step(0, 8.0f, false, &f, nullptr);
+  r.add_step(0, 16.0f, false, &f, nullptr);
+  r.begin_episode(&f, nullptr);
+  r.add_step(0, 32.0f, false, &f, nullptr);
+  const float g = 0.5f;
+  // One step: the classic target.
+  ReplayBuffer::NStep n1 = r.n_step_return(0, 1, g);
+  EXPECT_FLOAT_EQ(n1.ret, 1.0f);
+  EXPECT_FLOAT_EQ(n1.discount, 0.5f);
+  EXPECT_EQ(n1.last, 0u);
+  // Three steps from slot 0 run into the termination: no bootstrap.
+  ReplayBuffer::NStep a = r.n_step_return(0, 3, g);
+  EXPECT_FLOAT_EQ(a.ret, 1.0f + 0.5f * 2.0f + 0.25f * 4.0f);
+  EXPECT_FLOAT_EQ(a.discount, 0.0f);
+  EXPECT_EQ(a.last, 2u);
+  // Five steps from slot 1 stop at the termination too (never cross into episode B).
+  ReplayBuffer::NStep b = r.n_step_return(1, 5, g);
+  EXPECT_FLOAT_EQ(b.ret, 2.0f + 0.5f * 4.0f);
+  EXPECT_FLOAT_EQ(b.discount, 0.0f);
+  // A truncated episode bootstraps from its last stored state with gamma^m.
+  ReplayBuffer::NStep c = r.n_step_return(4, 3, g);
+  EXPECT_FLOAT_EQ(c.ret, 8.0f + 0.5f * 16.0f);
+  EXPECT_FLOAT_EQ(c.discount, 0.25f);
+  EXPECT_EQ(c.last, 5u);
+  // The open episode stops at the newest stored step.
+  ReplayBuffer::NStep d = r.n_step_return(7, 3, g);
+  EXPECT_FLOAT_EQ(d.ret, 32.0f);
+  EXPECT_FLOAT_EQ(d.discount, 0.5f);
+  EXPECT_EQ(d.last, 7u);
 }
 
 TEST(Epsilon, LinearThenConstant) {
@@ -198,6 +242,51 @@ TEST(Dqn, CheckpointResumesExactly) {
   EXPECT_EQ(0, std::memcmp(a.agent.online(), b.agent.online(), s.param_bytes()));
   EXPECT_EQ(0, std::memcmp(a.agent.target(), b.agent.target(), s.param_bytes()));
   EXPECT_EQ(save(a.agent, true), save(b.agent, true));
+}
+
+TEST(Dqn, InitRefusesAMissingEpsilonSchedule) {
+  DqnConfig c = small_config();
+  c.epsilon_decay_steps = 0;  // the default: the run's length decides it
+  sf::test::OwnedArena mem(DqnAgent::arena_bytes(kTinyCnn, c));
+  DqnAgent agent;
+  sf::Pcg32 init(1), rng(2);
+  const sf::Status st = agent.init(kTinyCnn, c, mem.arena, init, rng);
+  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(st.message()).find("epsilon_decay_steps"), std::string::npos) << st.message();
+  EXPECT_EQ(DqnConfig().epsilon_decay_steps, 0u);
+  c = small_config();
+  c.n_step = 0;
+  EXPECT_EQ(agent.init(kTinyCnn, c, mem.arena, init, rng).code(), sf::StatusCode::kInvalidArgument);
+}
+
+// Evaluating in the middle of a run (greedy and epsilon-greedy actions with the caller's
+// generator) must leave the training run bit-identical.
+TEST(Dqn, EvaluationLeavesTrainingBitIdentical) {
+  DqnConfig c = small_config();
+  c.learning_starts = 30;
+  c.replay_capacity = 300;
+  c.n_step = 3;
+  const sf::nn::CnnShape s = kTinyCnn;
+  Learner plain(s, c, 11), probed(s, c, 11);
+  Corridor env_a, env_b;
+  sf::Pcg32 rng_a(5), rng_b(5), eval_rng(99);
+  bool in_a = false, in_b = false;
+  int evaluated = 0;
+  for (int chunk = 0; chunk < 6; ++chunk) {
+    run(plain.agent, env_a, rng_a, 25, in_a);
+    // Interleave evaluation with training in the middle of an episode.
+    for (int i = 0; i < 3; ++i) {
+      Corridor probe;
+      probe.reset_to(1 + i, 0);
+      (void)probed.agent.greedy(probe.frame(), nullptr);
+      (void)probed.agent.act_eval(probe.frame(), nullptr, eval_rng);
+      ++evaluated;
+    }
+    run(probed.agent, env_b, rng_b, 25, in_b);
+  }
+  EXPECT_EQ(evaluated, 18);
+  EXPECT_GT(plain.agent.grad_steps(), 50u);
+  EXPECT_EQ(save(plain.agent, true), save(probed.agent, true));
 }
 
 TEST(Dqn, LoadRejectsBadCheckpoints) {

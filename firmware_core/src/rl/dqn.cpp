@@ -31,10 +31,16 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
   if (config.tasks < 1 || config.tasks > 2 || config.batch < config.tasks || config.train_every < 1 ||
       config.target_update_every < 1)
     return Status(StatusCode::kInvalidArgument, "dqn: tasks must be 1 or 2 (<= batch), periods >= 1");
+  if (config.epsilon_decay_steps == 0)
+    return Status(StatusCode::kInvalidArgument,
+                  "dqn: epsilon_decay_steps is 0; set it (SPEC: 25% of the run's environment steps)");
+  if (config.n_step < 1 || config.n_step > 100)
+    return Status(StatusCode::kInvalidArgument, "dqn: n_step must be in 1..100");
+  if (!(config.gamma >= 0.0f && config.gamma <= 1.0f) || !(config.eval_epsilon >= 0.0f && config.eval_epsilon <= 1.0f))
+    return Status(StatusCode::kInvalidArgument, "dqn: gamma and eval_epsilon must lie in [0, 1]");
   shape_ = shape;
   config_ = config;
-  schedule_ = EpsilonSchedule{config.epsilon_start, config.epsilon_end,
-                              config.epsilon_decay_steps ? config.epsilon_decay_steps : 1};
+  schedule_ = EpsilonSchedule{config.epsilon_start, config.epsilon_end, config.epsilon_decay_steps};
   parallel_ = parallel ? parallel : &serial_;
   if (config.tasks > 1 && parallel_->workers() < config.tasks)
     return Status(StatusCode::kInvalidArgument, "dqn: config.tasks exceeds the workers of the ParallelFor");
@@ -53,17 +59,18 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     SF_RETURN_IF_ERROR(tasks_[t].learn.init(shape, b, true, arena));
     SF_RETURN_IF_ERROR(tasks_[t].act.init(shape, b, false, arena));
   }
+  SF_RETURN_IF_ERROR(act_ws_.init(shape, 1, false, arena));
   frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
   next_frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
   extras_ = arena.allocate_array<float>(static_cast<size_t>(config.batch) * shape.extra).data();
   next_extras_ = arena.allocate_array<float>(static_cast<size_t>(config.batch) * shape.extra).data();
   y_ = arena.allocate_array<float>(config.batch).data();
-  not_done_ = arena.allocate_array<float>(config.batch).data();
+  discount_ = arena.allocate_array<float>(config.batch).data();
   slots_ = arena.allocate_array<uint32_t>(config.batch).data();
   actions_ = arena.allocate_array<uint32_t>(config.batch).data();
   best_ = arena.allocate_array<uint32_t>(config.batch).data();
   partial_norm_ = arena.allocate_array<double>(2).data();
-  if (!frames_ || !next_frames_ || !y_ || !not_done_ || !slots_ || !actions_ || !best_ || !partial_norm_ ||
+  if (!frames_ || !next_frames_ || !y_ || !discount_ || !slots_ || !actions_ || !best_ || !partial_norm_ ||
       (shape.extra && (!extras_ || !next_extras_)))
     return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
   SF_RETURN_IF_ERROR(replay_.init(config.replay_capacity, shape.frame_bytes(), shape.extra, arena));
@@ -76,20 +83,22 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
 }
 
 uint32_t DqnAgent::greedy(const uint8_t* frame, const float* extra, float* q) {
-  nn::CnnWorkspace& ws = tasks_[0].act;
+  nn::CnnWorkspace& ws = act_ws_;
   nn::cnn_load_frames(shape_, &frame, 1, ws.x0);
   nn::cnn_forward(shape_, online_, 1, extra, ws);
   if (q) std::memcpy(q, ws.q, sizeof(float) * shape_.actions);
   return argmax(ws.q, shape_.actions);
 }
 
-uint32_t DqnAgent::act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon) {
+uint32_t DqnAgent::act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon, Pcg32& rng) {
   // One uniform draw per decision whatever the outcome, so the stream stays aligned.
-  if (rng_.uniform() < epsilon) return rng_.below(shape_.actions);
+  if (rng.uniform() < epsilon) return rng.below(shape_.actions);
   return greedy(frame, extra);
 }
 
-uint32_t DqnAgent::act(const uint8_t* frame, const float* extra) { return act_with_epsilon(frame, extra, epsilon()); }
+uint32_t DqnAgent::act(const uint8_t* frame, const float* extra) {
+  return act_with_epsilon(frame, extra, epsilon(), rng_);
+}
 
 void DqnAgent::begin_episode(const uint8_t* frame, const float* extra) {
   replay_.begin_episode(frame, extra);
@@ -117,8 +126,9 @@ void DqnAgent::train_rows(uint32_t t) {
   const uint32_t a_n = shape_.actions, k = shape_.extra;
   const float* ex = k ? extras_ + static_cast<size_t>(row0) * k : nullptr;
   const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
-  // Targets: y = r + gamma * max_a Q_target(s', a) (double DQN: Q_target(s', argmax_a Q(s', a))),
-  // without bootstrap at termination (truncated transitions do bootstrap).
+  // Targets: y = R + discount * max_a Q_target(s', a) (double DQN: Q_target(s', argmax_a Q(s', a)))
+  // with R the (n-step) discounted reward sum and s' the state it ends in; discount is 0 at
+  // termination (truncated transitions do bootstrap).
   nn::cnn_load_frames(shape_, next_frames_ + row0, n, task.act.x0);
   if (config_.double_dqn) {
     nn::cnn_forward(shape_, online_, n, next_ex, task.act);
@@ -128,7 +138,7 @@ void DqnAgent::train_rows(uint32_t t) {
   for (uint32_t i = 0; i < n; ++i) {
     const float* q = task.act.q + static_cast<size_t>(i) * a_n;
     const float next = q[config_.double_dqn ? best_[row0 + i] : argmax(q, a_n)];
-    y_[row0 + i] += config_.gamma * not_done_[row0 + i] * next;
+    y_[row0 + i] += discount_[row0 + i] * next;
   }
   // Online forward; Huber loss on the taken action's Q, averaged over the whole batch.
   nn::cnn_load_frames(shape_, frames_ + row0, n, task.learn.x0);
@@ -183,13 +193,15 @@ float DqnAgent::train_step() {
     const Transition tr = replay_.get(s);
     slots_[i] = s;
     frames_[i] = tr.frame;
-    next_frames_[i] = tr.next_frame;
     actions_[i] = tr.action;
-    y_[i] = tr.reward;
-    not_done_[i] = tr.terminated ? 0.0f : 1.0f;
+    const ReplayBuffer::NStep ns = replay_.n_step_return(s, config_.n_step, config_.gamma);
+    const Transition last = ns.last == s ? tr : replay_.get(ns.last);
+    next_frames_[i] = last.next_frame;
+    y_[i] = ns.ret;
+    discount_[i] = ns.discount;
     if (k) {
       std::memcpy(extras_ + static_cast<size_t>(i) * k, tr.extra, sizeof(float) * k);
-      std::memcpy(next_extras_ + static_cast<size_t>(i) * k, tr.next_extra, sizeof(float) * k);
+      std::memcpy(next_extras_ + static_cast<size_t>(i) * k, last.next_extra, sizeof(float) * k);
     }
   }
   const uint32_t tasks = config_.tasks;

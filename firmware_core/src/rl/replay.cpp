@@ -76,6 +76,21 @@ Transition ReplayBuffer::get(uint32_t s) const {
   return t;
 }
 
+ReplayBuffer::NStep ReplayBuffer::n_step_return(uint32_t slot, uint32_t n, float gamma) const {
+  // Each slot's successor is written after it and overwritten after it, so following the
+  // links from a slot with a transition never reaches stale data.
+  NStep r{rewards_[slot], gamma, slot};
+  for (uint32_t m = 1; m < n && !(flags_[r.last] & kTerminated); ++m) {
+    const uint32_t next = static_cast<uint32_t>((r.last + 1) % slots_);
+    if (!(flags_[next] & kHasNext)) break;
+    r.ret += r.discount * rewards_[next];
+    r.discount *= gamma;
+    r.last = next;
+  }
+  if (flags_[r.last] & kTerminated) r.discount = 0.0f;
+  return r;
+}
+
 void ReplayBuffer::cursor(uint64_t out[3]) const {
   out[0] = head_ | (open_ ? (1ull << 32) : 0ull);
   out[1] = filled_;

@@ -2,8 +2,27 @@
 // transitions, Adam 1e-3, batch 32, gamma 0.99, Huber loss on the taken action's Q,
 // gradient-norm clip 10, learning starts after 1,000 steps, one gradient step every 4
 // environment steps, hard target copy every 1,000 steps, epsilon 1.0 -> 0.05 linearly,
-// double DQN optional. All memory comes from one Arena at init (arena_bytes() says exactly
-// how much); act/observe/train never allocate.
+// double DQN and n-step returns optional. All memory comes from one Arena at init
+// (arena_bytes() says exactly how much); act/observe/train never allocate.
+//
+// The loop a caller writes (the agent never touches the environment):
+//
+//   agent.begin_episode(frame, extra);                 // first observation of an episode
+//   while (episode runs) {
+//     a = agent.act(frame, extra);                     // epsilon from the schedule
+//     (frame, reward, terminated, truncated) = env.step(a);
+//     agent.observe(a, reward, frame, extra, terminated);
+//   }
+//
+// observe() stores the transition and, on schedule, runs train_step() (every train_every
+// steps once learning_starts steps are stored) and update_target() (every
+// target_update_every steps). A time-limit truncation needs nothing special: the next
+// begin_episode() ends the episode, and targets bootstrap through it.
+//
+// Acting and learning use separate workspaces, so greedy()/act*() may run between (or, from
+// one thread, interleaved with) training steps without changing what training computes.
+// Evaluation draws its epsilon decisions from a generator the caller passes in, never from
+// the training generator: evaluating in the middle of a run leaves the run bit-identical.
 #pragma once
 
 #include <cstddef>
@@ -33,9 +52,14 @@ struct DqnConfig {
   uint64_t target_update_every = 1000;
   float epsilon_start = 1.0f;
   float epsilon_end = 0.05f;
-  uint64_t epsilon_decay_steps = 1;  // set to 25% of the run's environment steps
-  float eval_epsilon = 0.05f;
+  // Steps of the linear decay. No default: it depends on the run's length (SPEC: 25% of the
+  // run's environment steps), so init() refuses 0.
+  uint64_t epsilon_decay_steps = 0;
+  float eval_epsilon = 0.05f;        // act_eval()
   bool double_dqn = false;
+  // n-step returns: the target sums up to n discounted rewards of the same episode and
+  // bootstraps with gamma^m from the state m <= n steps later (1 = the paper's one-step DQN).
+  uint32_t n_step = 1;
   uint32_t tasks = 1;                // split of one train step (1 or 2; 2 = both host cores)
 };
 
@@ -52,6 +76,7 @@ class DqnAgent {
   static constexpr size_t workspace_bytes(const nn::CnnShape& s, const DqnConfig& c) {
     const uint32_t b = per_task(c);
     return c.tasks * (nn::CnnWorkspace::arena_bytes(s, b, true) + nn::CnnWorkspace::arena_bytes(s, b, false)) +
+           nn::CnnWorkspace::arena_bytes(s, 1, false) +
            2 * Arena::worst_case_bytes(c.batch * sizeof(void*)) +
            2 * Arena::worst_case_bytes(static_cast<size_t>(c.batch) * s.extra * sizeof(float)) +
            2 * Arena::worst_case_bytes(c.batch * sizeof(float)) +
@@ -79,11 +104,18 @@ class DqnAgent {
   Status init(const nn::CnnShape& shape, const DqnConfig& config, Arena& arena, Pcg32& init_rng, const Pcg32& rng,
               nn::ParallelFor* parallel = nullptr);
 
-  // Action for the training policy (epsilon from the schedule at the current step).
+  // Action of the training policy: epsilon from the schedule at the current step, the draw
+  // from the training generator.
   uint32_t act(const uint8_t* frame, const float* extra);
-  // Action with a given epsilon (evaluation uses config.eval_epsilon; 0 = greedy).
-  uint32_t act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon);
-  // Greedy action; q (if not null) receives the Q-values [actions].
+  // Epsilon-greedy action with the given epsilon and generator (one uniform draw per call,
+  // plus one for the random action when it is taken). Leaves the training state untouched.
+  uint32_t act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon, Pcg32& rng);
+  // Evaluation policy: act_with_epsilon with config.eval_epsilon.
+  uint32_t act_eval(const uint8_t* frame, const float* extra, Pcg32& rng) {
+    return act_with_epsilon(frame, extra, config_.eval_epsilon, rng);
+  }
+  // Greedy action of the online network; q (if not null) receives the Q-values [actions].
+  // `extra` is [shape.extra] floats (nullptr when extra == 0).
   uint32_t greedy(const uint8_t* frame, const float* extra, float* q = nullptr);
 
   // Episode bookkeeping: the first observation, then one observe() per environment step.
@@ -92,7 +124,8 @@ class DqnAgent {
   void begin_episode(const uint8_t* frame, const float* extra);
   void observe(uint32_t action, float reward, const uint8_t* next_frame, const float* next_extra, bool terminated);
 
-  // One gradient step on a sampled batch (observe() calls it on schedule). Returns the loss.
+  // One gradient step on a sampled batch (observe() calls it on schedule). Returns the loss;
+  // a no-op returning 0 while the replay holds no transition.
   float train_step();
   void update_target();
 
@@ -133,6 +166,7 @@ class DqnAgent {
   nn::SerialFor serial_;
   nn::ParallelFor* parallel_ = nullptr;
   Task tasks_[2];
+  nn::CnnWorkspace act_ws_;     // batch-1 acting, never shared with training
   float* online_ = nullptr;
   float* target_ = nullptr;
   float* adam_m_ = nullptr;
@@ -145,7 +179,7 @@ class DqnAgent {
   float* extras_ = nullptr;
   float* next_extras_ = nullptr;
   float* y_ = nullptr;         // rewards, then targets
-  float* not_done_ = nullptr;  // 0 at termination (no bootstrap), else 1
+  float* discount_ = nullptr;  // bootstrap factor: gamma^m, 0 at termination
   uint32_t* slots_ = nullptr;
   uint32_t* actions_ = nullptr;
   uint32_t* best_ = nullptr;   // double DQN: argmax of the online net on s'

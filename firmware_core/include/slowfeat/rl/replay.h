@@ -51,6 +51,16 @@ class ReplayBuffer {
   // Uniform sample of a slot index with a transition (caller: size() > 0).
   uint32_t sample_index(Pcg32& rng) const;
   Transition get(uint32_t slot) const;
+  // n-step return from a slot with a transition: R = r_0 + gamma r_1 + ... over at most n
+  // transitions of the same episode (fewer at termination, at a truncation, or at the newest
+  // stored step), the bootstrap factor gamma^m (0 when the episode terminated inside the
+  // window) and the slot whose next state the target bootstraps from.
+  struct NStep {
+    float ret;
+    float discount;
+    uint32_t last;
+  };
+  NStep n_step_return(uint32_t slot, uint32_t n, float gamma) const;
 
   // Raw storage, for checkpoints.
   uint8_t* frames() { return frames_; }
