@@ -47,3 +47,32 @@ target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohman
                       PRIVATE ccd PNG::PNG slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_sim)
 target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
+
+# The code revision every run directory records (re-read at every build, rewritten only when
+# it changes).
+add_custom_target(slowfeat_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_git.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_git.h
+  COMMENT "" VERBATIM)
+
+# The experiment stages (SPEC sections 3-6): settings, run directory, trainer, evaluator,
+# protocol. The CLI's cmd_*.cpp only parse and print around these.
+add_library(host_experiment STATIC
+  src/experiment/settings.cpp
+  src/experiment/train_config.cpp
+  src/experiment/seeds.cpp
+  src/experiment/run_dir.cpp
+  src/experiment/policy.cpp
+  src/experiment/evaluator.cpp
+  src/experiment/protocol.cpp
+  src/experiment/trainer.cpp
+  src/io/progress.cpp
+)
+add_dependencies(host_experiment slowfeat_git_revision)
+target_include_directories(host_experiment PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(host_experiment PRIVATE SLOWFEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(host_experiment PUBLIC host_sim host_net host_io nlohmann_json::nlohmann_json
+                      PRIVATE slowfeat_warnings)
+target_link_libraries(slowfeat PRIVATE host_experiment)
+target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/signals.cpp)

@@ -10,7 +10,8 @@ namespace sf {
 namespace host {
 
 std::vector<uint8_t> read_file(const std::string& path);
-// Writes to "<path>.tmp-<pid>" then renames over `path`, so readers never see a partial file.
+// Writes to "<path>.tmp-<pid>", flushes it to the disk (fsync), renames it over `path` and
+// flushes the directory: readers never see a partial file, even after a crash or SIGKILL.
 void write_file_atomic(const std::string& path, const void* data, size_t bytes);
 void write_text_atomic(const std::string& path, const std::string& text);
 // Creates a directory and its parents; fine if it exists.

@@ -1,0 +1,167 @@
+// `slowfeat evaluate`: the evaluation protocol of SPEC section 6 (experiment/protocol.h).
+//   slowfeat evaluate RUN_DIR [--validation-results 5] [--test-results 15] [--epsilon 0.05] [--no-plot]
+//   slowfeat evaluate --policy random|scripted --task primary|secondary [--config-seed S]
+//                     [--validation-configs 100] [--test-configs 100] [--out DIR]
+// A run directory gets RUN_DIR/evaluation.json, evaluation/results.csv and
+// evaluation/learning_curve.png; the reference policies are evaluated beside it on the same
+// sets and seeds. A reference policy alone is evaluated on the task's sets for a config seed.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/protocol.h"
+#include "slowfeat/experiment/train_config.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/net_io.h"
+#include "slowfeat/sim/config_sampler.h"
+
+namespace sf {
+namespace app {
+namespace {
+
+struct EvaluateOptions {
+  std::string run_dir, policy, task, out;
+  uint64_t config_seed = experiment::TrainConfig().config_seed;
+  uint32_t validation_results = 5, test_results = 15, validation_configs = 100, test_configs = 100;
+  float epsilon = 0.05f;
+  bool no_plot = false;
+};
+
+std::string cell(const nlohmann::json& s, const char* metric) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%5.1f ±%4.1f (%5.1f / %5.1f)", s["all"][metric]["mean"].get<double>(),
+                s["all"][metric]["std"].get<double>(), s["blocked"][metric]["mean"].get<double>(),
+                s["free"][metric]["mean"].get<double>());
+  return buf;
+}
+
+void print_row(const std::string& label, const nlohmann::json& test) {
+  std::printf("  %-18s %s  %s  %s\n", label.c_str(), cell(test, "path_pct").c_str(), cell(test, "success_pct").c_str(),
+              cell(test, "stuck_pct").c_str());
+}
+
+void print_header() {
+  std::printf("  %-18s %-28s  %-28s  %-28s\n", "", "% path (blocked / free)", "success % (blocked / free)",
+              "stuck % (blocked / free)");
+}
+
+experiment::ProtocolSettings protocol_of(const EvaluateOptions& o) {
+  experiment::ProtocolSettings p;
+  p.validation_results = o.validation_results;
+  p.test_results = o.test_results;
+  p.epsilon = o.epsilon;
+  return p;
+}
+
+void evaluate_reference(const EvaluateOptions& o) {
+  sim::Task task;
+  try {
+    task = sim::parse_task(o.task, "--task");
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  std::unique_ptr<experiment::BatchPolicy> policy;
+  if (o.policy == "random")
+    policy = std::make_unique<experiment::RandomPolicy>();
+  else if (o.policy == "scripted")
+    policy = std::make_unique<experiment::ScriptedPolicy>();
+  else
+    throw UsageError("--policy: unknown policy '" + o.policy + "' (random, scripted; a learned policy is a RUN_DIR)");
+  enable_flush_to_zero();
+  const sim::ConfigSets sets = sim::sample_config_sets(task, o.config_seed, 0, o.validation_configs, o.test_configs);
+  host::ProgressLine progress(stderr);
+  const experiment::PolicyResults r =
+      experiment::evaluate_policy(*policy, sets.validation, sets.test, protocol_of(o), &progress, policy->name());
+  progress.finish();
+  const nlohmann::json test = experiment::summary_json(r.test), val = experiment::summary_json(r.validation);
+  std::printf("evaluate: %s policy on the %s task (config seed %llu), %u test results x %u configurations, epsilon %.2f\n",
+              policy->name().c_str(), sim::task_name(task), static_cast<unsigned long long>(o.config_seed),
+              o.test_results, o.test_configs, static_cast<double>(o.epsilon));
+  print_header();
+  print_row("test", test);
+  print_row("validation", val);
+  if (!o.out.empty()) {
+    host::make_directories(o.out);
+    experiment::write_results_csv(o.out + "/results.csv", {&r});
+    nlohmann::json j = {{"format", "slowfeat.evaluation"}, {"version", 1}, {"policy", r.policy},
+                        {"task", sim::task_name(task)},    {"config_seed", o.config_seed},
+                        {"test", test},                    {"validation", val}};
+    host::write_text_atomic(o.out + "/evaluation.json", j.dump(2) + "\n");
+    std::printf("results: %s/evaluation.json, %s/results.csv\n", o.out.c_str(), o.out.c_str());
+  }
+}
+
+void evaluate_run_dir(const EvaluateOptions& o) {
+  experiment::RunDir dir(o.run_dir);
+  if (!dir.has_manifest()) throw std::runtime_error(o.run_dir + ": no run.json (not a run directory)");
+  enable_flush_to_zero();
+  const experiment::ProtocolSettings settings = protocol_of(o);
+  auto make_policy = [&](const experiment::CheckpointFile& f) -> std::unique_ptr<experiment::BatchPolicy> {
+    host::CnnModel m = host::read_cnn_model(f.path);
+    return std::make_unique<experiment::QNetworkPolicy>(m.shape, std::move(m.params), settings.batch);
+  };
+  host::ProgressLine progress(stderr);
+  const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, make_policy, &progress);
+  progress.finish();
+  const nlohmann::json j = nlohmann::json::parse(host::read_file(dir.file("evaluation.json")));
+  std::printf("evaluate: %s (%s task), %zu checkpoints, %u validation + %u test results each, epsilon %.2f\n",
+              o.run_dir.c_str(), j["task"].get<std::string>().c_str(), ev.checkpoints.size(), o.validation_results,
+              o.test_results, static_cast<double>(o.epsilon));
+  print_header();
+  for (const nlohmann::json& c : j["checkpoints"]) {
+    char label[64];
+    std::snprintf(label, sizeof(label), "episode %u%s", c["episode"].get<unsigned>(),
+                  c["episode"] == j["best_episode"] ? " (best)" : "");
+    print_row(label, c["test"]);
+  }
+  print_row("random", j["reference"]["random"]["test"]);
+  print_row("scripted", j["reference"]["scripted"]["test"]);
+  std::printf("best checkpoint by validation: %s (validation %% path %.1f)\n",
+              j["best_checkpoint"].get<std::string>().c_str(),
+              j["validation"]["all"]["path_pct"]["mean"].get<double>());
+  std::printf("results: %s/evaluation.json, %s/evaluation/results.csv\n", o.run_dir.c_str(), o.run_dir.c_str());
+  if (!o.no_plot) {
+    std::string error;
+    if (experiment::run_plot_script("learning_curve.py", {o.run_dir}, &error))
+      std::printf("learning curve: %s/evaluation/learning_curve.png\n", o.run_dir.c_str());
+    else
+      std::fprintf(stderr, "slowfeat: warning: the learning curve was not drawn: %s\n", error.c_str());
+  }
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app, ExitStatus&) {
+  auto o = std::make_shared<EvaluateOptions>();
+  CLI::App* cmd = app.add_subcommand("evaluate", "Evaluate a run's checkpoints (or a reference policy) by the protocol");
+  cmd->add_option("run_dir", o->run_dir, "run directory of slowfeat train");
+  cmd->add_option("--policy", o->policy, "random | scripted: evaluate a reference policy instead of a run");
+  cmd->add_option("--task", o->task, "primary | secondary (with --policy)");
+  cmd->add_option("--config-seed", o->config_seed, "configuration sets' seed (with --policy)")->capture_default_str();
+  cmd->add_option("--validation-configs", o->validation_configs, "validation set size (with --policy)")
+      ->check(CLI::Range(1u, 100000u))->capture_default_str();
+  cmd->add_option("--test-configs", o->test_configs, "test set size (with --policy)")
+      ->check(CLI::Range(1u, 100000u))->capture_default_str();
+  cmd->add_option("--validation-results", o->validation_results, "validation results per checkpoint")
+      ->check(CLI::Range(1u, 1000u))->capture_default_str();
+  cmd->add_option("--test-results", o->test_results, "test results per checkpoint")
+      ->check(CLI::Range(1u, 1000u))->capture_default_str();
+  cmd->add_option("--epsilon", o->epsilon, "exploration during evaluation")->check(CLI::Range(0.0f, 1.0f))->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory (with --policy)");
+  cmd->add_flag("--no-plot", o->no_plot, "do not draw the learning curve");
+  cmd->callback([o] {
+    if (!o->policy.empty()) {
+      if (!o->run_dir.empty()) throw UsageError("give either RUN_DIR or --policy, not both");
+      if (o->task.empty()) throw UsageError("--policy needs --task primary|secondary");
+      evaluate_reference(*o);
+    } else {
+      if (o->run_dir.empty()) throw UsageError("give a RUN_DIR, or --policy random|scripted --task T");
+      evaluate_run_dir(*o);
+    }
+  });
+}
+
+}  // namespace app
+}  // namespace sf

@@ -1,0 +1,64 @@
+// TrainConfig: every setting of one training run (SPEC sections 3 and 6), with the SPEC /
+// paper defaults, its JSON form (the run directory's run.json) and its validation. Settings
+// the paper states are the defaults; where the paper is silent the defaults are the ones
+// chosen by the study in docs/learning.md.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "slowfeat/experiment/settings.h"
+#include "slowfeat/nn/cnn_shape.h"
+#include "slowfeat/rl/dqn.h"
+#include "slowfeat/sim/task.h"
+
+namespace sf {
+namespace experiment {
+
+struct EvaluationSettings {
+  uint32_t validation_results = 5;   // results per checkpoint on the validation set (SPEC 6)
+  uint32_t test_results = 15;        // results per checkpoint on the test set
+  uint32_t validation_configs = 100; // configurations per result
+  uint32_t test_configs = 100;
+};
+
+struct TrainConfig {
+  std::string task = "primary";     // primary | secondary
+  uint32_t episodes = 2000;
+  uint32_t configs = 0;             // training configurations; 0 = a fresh one every episode
+  uint64_t seed = 1;                // weights, exploration, replay sampling, episode seeds
+  uint64_t config_seed = 2026;      // the task's configuration sets (train, validation, test)
+  std::string network = "paper";    // paper | compact
+  uint32_t threads = 1;             // tasks of one train step (results depend on it)
+  uint32_t checkpoint_every = 500;  // model checkpoints (evaluated by the protocol)
+  uint32_t resume_every = 100;      // full learner state incl. replay, for resume
+  rl::DqnConfig dqn = default_dqn();
+  EvaluationSettings evaluation;
+
+  static rl::DqnConfig default_dqn();
+
+  sim::Task task_enum() const;
+  nn::CnnShape shape() const;
+  // The decay the run uses: dqn.epsilon_decay_steps, or when it is 0, 25% of the run's step
+  // budget (episodes x 200 steps, SPEC section 3).
+  uint64_t epsilon_decay_steps() const;
+  // The learner's configuration with everything resolved.
+  rl::DqnConfig resolved_dqn() const;
+};
+
+// The table of every field (the JSON keys of run.json).
+Settings settings_of(TrainConfig& config);
+// Checks what single fields cannot (e.g. the replay capacity against the batch); throws
+// std::invalid_argument naming the keys.
+void validate(const TrainConfig& config, const std::string& what);
+// Resolved JSON of the configuration (every key, "auto" values made explicit).
+nlohmann::json to_json(const TrainConfig& config);
+TrainConfig train_config_from_json(const nlohmann::json& value, const std::string& what);
+// Keys that decide what training computes; settings outside them (evaluation.*) may change
+// between invocations on the same run directory.
+nlohmann::json identity_of(const nlohmann::json& resolved);
+
+}  // namespace experiment
+}  // namespace sf

@@ -1,0 +1,37 @@
+// Progress output of long runs: on a terminal one line refreshed in place; otherwise (a log
+// file, CI, a pipe) plain lines at most every `plain_interval` seconds, so logs stay short.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace sf {
+namespace host {
+
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::FILE* out = stdout, double plain_interval_s = 30.0);
+  ~ProgressLine();
+  // Shows `text` (refreshes on a terminal; printed when the interval passed, or `force`).
+  void update(const std::string& text, bool force = false);
+  // A normal line of output that must not be overwritten by the next update.
+  void message(const std::string& text);
+  // Ends the refreshed line (a newline on a terminal).
+  void finish();
+  bool is_terminal() const { return terminal_; }
+
+ private:
+  std::FILE* out_;
+  bool terminal_;
+  bool open_ = false;  // a refreshed line is on screen
+  double interval_;
+  std::chrono::steady_clock::time_point last_{};
+  bool printed_ = false;
+};
+
+// "1h02m", "4m05s", "12s".
+std::string format_duration(double seconds);
+
+}  // namespace host
+}  // namespace sf

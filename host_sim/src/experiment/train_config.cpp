@@ -1,0 +1,100 @@
+#include "slowfeat/experiment/train_config.h"
+
+#include <stdexcept>
+
+#include "slowfeat/sim/task.h"
+
+namespace sf {
+namespace experiment {
+
+rl::DqnConfig TrainConfig::default_dqn() {
+  rl::DqnConfig c;  // SPEC section 3 values; epsilon_decay_steps 0 = auto (see epsilon_decay_steps())
+  return c;
+}
+
+sim::Task TrainConfig::task_enum() const { return sim::parse_task(task, "task"); }
+
+nn::CnnShape TrainConfig::shape() const { return network == "compact" ? nn::kCompactCnn : nn::kPaperCnn; }
+
+uint64_t TrainConfig::epsilon_decay_steps() const {
+  if (dqn.epsilon_decay_steps) return dqn.epsilon_decay_steps;
+  const uint64_t budget = static_cast<uint64_t>(episodes) * sim::kMaxSteps;
+  return budget / 4 ? budget / 4 : 1;
+}
+
+rl::DqnConfig TrainConfig::resolved_dqn() const {
+  rl::DqnConfig c = dqn;
+  c.epsilon_decay_steps = epsilon_decay_steps();
+  c.tasks = threads;
+  return c;
+}
+
+Settings settings_of(TrainConfig& c) {
+  Settings s;
+  s.add("task", &c.task, {"primary", "secondary"}, "task to learn (rectangle / L-shaped obstacle)");
+  s.add("episodes", &c.episodes, 1, 10000000, "training episodes (200 steps at most each)");
+  s.add("configs", &c.configs, 0, 1000000, "fixed training configurations, 0 = a fresh one every episode");
+  s.add("seed", &c.seed, 0, UINT64_MAX, "run seed: weights, exploration, replay sampling, episode seeds");
+  s.add("config_seed", &c.config_seed, 0, UINT64_MAX, "seed of the task's train/validation/test configuration sets");
+  s.add("network", &c.network, {"paper", "compact"}, "network configuration (models/README.md)");
+  s.add("threads", &c.threads, 1, 2, "tasks of one train step (results depend on it)");
+  s.add("checkpoint_every", &c.checkpoint_every, 1, 10000000, "episodes between model checkpoints");
+  s.add("resume_every", &c.resume_every, 1, 10000000, "episodes between resume states (learner + replay)");
+  rl::DqnConfig& d = c.dqn;
+  s.add("dqn.replay_capacity", &d.replay_capacity, 1, 10000000, "replay buffer transitions");
+  s.add("dqn.batch", &d.batch, 2, 4096, "transitions per gradient step");
+  s.add("dqn.gamma", &d.gamma, 0.0, 1.0, "discount");
+  s.add("dqn.lr", &d.adam.lr, 0.0, 1.0, "Adam learning rate (no decay)");
+  s.add("dqn.adam_beta1", &d.adam.beta1, 0.0, 0.999999, "Adam beta1");
+  s.add("dqn.adam_beta2", &d.adam.beta2, 0.0, 0.999999, "Adam beta2");
+  s.add("dqn.adam_eps", &d.adam.eps, 0.0, 1.0, "Adam epsilon");
+  s.add("dqn.huber_delta", &d.huber_delta, 1e-6, 1e6, "Huber loss delta");
+  s.add("dqn.grad_clip", &d.grad_clip_norm, 0.0, 1e9, "gradient-norm clip (0 = off)");
+  s.add("dqn.learning_starts", &d.learning_starts, 0, UINT64_MAX, "environment steps before the first gradient step");
+  s.add("dqn.train_every", &d.train_every, 1, 1000, "environment steps per gradient step");
+  s.add("dqn.target_update_every", &d.target_update_every, 1, UINT64_MAX, "environment steps per target copy");
+  s.add("dqn.epsilon_start", &d.epsilon_start, 0.0, 1.0, "exploration at step 0");
+  s.add("dqn.epsilon_end", &d.epsilon_end, 0.0, 1.0, "exploration after the decay");
+  s.add("dqn.epsilon_decay_steps", &d.epsilon_decay_steps, 0, UINT64_MAX,
+        "steps of the linear decay, 0 = 25% of episodes x 200");
+  s.add("dqn.eval_epsilon", &d.eval_epsilon, 0.0, 1.0, "exploration of the evaluated policy");
+  s.add("dqn.double_dqn", &d.double_dqn, "double DQN targets");
+  s.add("dqn.n_step", &d.n_step, 1, 100, "n-step returns (1 = one-step DQN)");
+  EvaluationSettings& e = c.evaluation;
+  s.add("evaluation.validation_results", &e.validation_results, 1, 1000, "validation results per checkpoint");
+  s.add("evaluation.test_results", &e.test_results, 1, 1000, "test results per checkpoint");
+  s.add("evaluation.validation_configs", &e.validation_configs, 1, 100000, "configurations per validation result");
+  s.add("evaluation.test_configs", &e.test_configs, 1, 100000, "configurations per test result");
+  return s;
+}
+
+void validate(const TrainConfig& c, const std::string& what) {
+  if (c.dqn.replay_capacity < c.dqn.batch)
+    throw std::invalid_argument(what + ": dqn.replay_capacity (" + std::to_string(c.dqn.replay_capacity) +
+                                ") is smaller than dqn.batch (" + std::to_string(c.dqn.batch) + ")");
+  if (c.threads > c.dqn.batch) throw std::invalid_argument(what + ": threads exceeds dqn.batch");
+  if (c.dqn.epsilon_end > c.dqn.epsilon_start)
+    throw std::invalid_argument(what + ": dqn.epsilon_end exceeds dqn.epsilon_start");
+}
+
+nlohmann::json to_json(const TrainConfig& config) {
+  TrainConfig c = config;
+  c.dqn.epsilon_decay_steps = config.epsilon_decay_steps();
+  return settings_of(c).to_json();
+}
+
+TrainConfig train_config_from_json(const nlohmann::json& value, const std::string& what) {
+  TrainConfig c;
+  settings_of(c).apply(value, what);
+  validate(c, what);
+  return c;
+}
+
+nlohmann::json identity_of(const nlohmann::json& resolved) {
+  nlohmann::json id = resolved;
+  id.erase("evaluation");
+  return id;
+}
+
+}  // namespace experiment
+}  // namespace sf

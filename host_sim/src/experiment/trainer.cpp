@@ -1,0 +1,340 @@
+#include "slowfeat/experiment/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/seeds.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/net_io.h"
+#include "slowfeat/host/thread_pool.h"
+#include "slowfeat/rl/dqn.h"
+#include "slowfeat/sim/config_sampler.h"
+#include "slowfeat/sim/env.h"
+
+namespace fs = std::filesystem;
+
+namespace sf {
+namespace experiment {
+
+const char* const kEpisodeLogHeader =
+    "episode,config,blocked,steps,return,reached,epsilon,loss,grad_norm,env_steps,grad_steps,wall_s";
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+bool same_layout(const sim::Config& a, const sim::Config& b) {
+  return a.tip_start == b.tip_start && a.goal == b.goal && a.obstacle_position == b.obstacle_position &&
+         a.obstacle_angle == b.obstacle_angle;
+}
+
+// The configuration of episode e (0-based) and its index in the training set (-1: fresh).
+struct EpisodeSetup {
+  sim::Config config;
+  int64_t index;
+  uint64_t env_seed;
+};
+
+class EpisodeSource {
+ public:
+  EpisodeSource(const TrainConfig& c, const sim::ConfigSets& sets) : c_(c), sets_(sets), task_(c.task_enum()) {}
+
+  EpisodeSetup at(uint32_t e) const {
+    EpisodeSetup s;
+    s.env_seed = derive_seed(c_.seed, Purpose::kEpisodeEnv, e);
+    Pcg32 rng = derive_generator(c_.seed, Purpose::kEpisodeConfig, e);
+    if (!sets_.train.empty()) {
+      s.index = rng.below(static_cast<uint32_t>(sets_.train.size()));
+      s.config = sets_.train[static_cast<size_t>(s.index)];
+      return s;
+    }
+    // Fresh: alternately blocked and free at the start (half and half, as the sets), never
+    // a layout of the validation or test set.
+    s.index = -1;
+    for (;;) {
+      s.config = sim::sample_config(task_, e % 2 == 0, rng);
+      bool seen = false;
+      for (const auto* set : {&sets_.validation, &sets_.test})
+        for (const sim::Config& v : *set) seen = seen || same_layout(v, s.config);
+      if (!seen) return s;
+    }
+  }
+
+ private:
+  const TrainConfig& c_;
+  const sim::ConfigSets& sets_;
+  sim::Task task_;
+};
+
+// Rewrites episodes.csv keeping its header and the rows of the first `episodes` episodes.
+void truncate_log(const std::string& path, uint32_t episodes) {
+  std::string kept = std::string(kEpisodeLogHeader) + "\n";
+  std::ifstream in(path);
+  if (in) {
+    std::string line;
+    std::getline(in, line);  // header
+    for (uint32_t i = 0; i < episodes && std::getline(in, line);) {
+      if (line.empty()) continue;
+      kept += line + "\n";
+      ++i;
+    }
+  }
+  host::write_text_atomic(path, kept);
+}
+
+std::string state_meta_name(const std::string& state_path) { return state_path.substr(0, state_path.size() - 4) + ".json"; }
+
+}  // namespace
+
+TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks) {
+  const auto started = Clock::now();
+  auto log = [&](const std::string& m) {
+    if (hooks.log) hooks.log(m);
+  };
+  validate(config, "settings");
+  const sim::Task task = config.task_enum();
+  nn::CnnShape shape = config.shape();
+  if (hooks.features) shape = nn::with_extra(shape, hooks.features->k());
+  const rl::DqnConfig dqn = config.resolved_dqn();
+  const nlohmann::json resolved = to_json(config);
+
+  dir.create_and_lock();
+  if (dir.has_manifest()) {
+    const nlohmann::json stored = dir.read_manifest();
+    nlohmann::json stored_id = identity_of(stored["config"]), want_id = identity_of(resolved);
+    if (stored.contains("transfer")) stored_id["transfer"] = stored["transfer"];
+    if (!hooks.manifest_extra.is_null() && hooks.manifest_extra.contains("transfer"))
+      want_id["transfer"] = hooks.manifest_extra["transfer"];
+    dir.check_same_job("train", want_id, stored_id);
+  } else {
+    dir.write_manifest("train", resolved);
+    if (!hooks.manifest_extra.is_null()) {
+      nlohmann::json m = dir.read_manifest();
+      for (auto it = hooks.manifest_extra.begin(); it != hooks.manifest_extra.end(); ++it) m[it.key()] = it.value();
+      host::write_text_atomic(dir.file("run.json"), m.dump(2) + "\n");
+    }
+  }
+  TrainOutcome out;
+  if (dir.exists("train_summary.json")) {
+    out.completed = out.already_complete = true;
+    out.episodes_done = config.episodes;
+    return out;
+  }
+  dir.remove_temporaries();
+
+  const sim::ConfigSets sets = sim::sample_config_sets(task, config.config_seed, config.configs,
+                                                       config.evaluation.validation_configs,
+                                                       config.evaluation.test_configs);
+  host::make_directories(dir.file("configs"));
+  if (!sets.train.empty() && !dir.exists("configs/train.json"))
+    sim::save_configs(dir.file("configs/train.json"), task, sets.train);
+  if (!dir.exists("configs/validation.json")) sim::save_configs(dir.file("configs/validation.json"), task, sets.validation);
+  if (!dir.exists("configs/test.json")) sim::save_configs(dir.file("configs/test.json"), task, sets.test);
+  const EpisodeSource source(config, sets);
+
+  // The learner: every byte from one arena.
+  enable_flush_to_zero();
+  std::unique_ptr<host::ThreadPool> pool;
+  if (config.threads > 1) pool = std::make_unique<host::ThreadPool>(config.threads);
+  std::vector<uint8_t> memory(rl::DqnAgent::arena_bytes(shape, dqn));
+  Arena arena(memory.data(), memory.size());
+  rl::DqnAgent agent;
+  Pcg32 init_rng = derive_generator(config.seed, Purpose::kWeights);
+  const Status st = agent.init(shape, dqn, arena, init_rng, derive_generator(config.seed, Purpose::kAgent), pool.get());
+  if (!st.is_ok()) throw std::runtime_error(std::string("learner: ") + st.message());
+
+  // Resume from the newest intact state.
+  double wall_before = 0.0;
+  const std::vector<CheckpointFile> states = dir.resume_states();
+  for (auto it = states.rbegin(); it != states.rend(); ++it) {
+    std::vector<uint8_t> bytes;
+    Status loaded(StatusCode::kIoError, "unreadable");
+    try {
+      bytes = host::read_file(it->path);
+      loaded = agent.load(Span<const uint8_t>(bytes.data(), bytes.size()));
+    } catch (const std::exception&) {
+    }
+    if (loaded.is_ok() && agent.episodes() != it->episode) loaded = Status(StatusCode::kCorrupt, "episode count differs from its name");
+    if (!loaded.is_ok()) {
+      log("warning: resume state " + it->path + " is unusable (" + loaded.message() + "); trying an older one");
+      continue;
+    }
+    out.resumed_from = it->episode;
+    try {
+      const std::vector<uint8_t> meta = host::read_file(state_meta_name(it->path));
+      wall_before = nlohmann::json::parse(meta.begin(), meta.end()).value("train_wall_s", 0.0);
+    } catch (const std::exception&) {
+    }
+    log("resuming " + dir.path() + " from episode " + std::to_string(it->episode) + " (" + it->path + ")");
+    break;
+  }
+  uint32_t episode = out.resumed_from;
+  // Everything after the resume point is recomputed (identically): drop it.
+  for (const CheckpointFile& c : dir.checkpoints())
+    if (c.episode > episode) fs::remove(c.path);
+  truncate_log(dir.file("episodes.csv"), episode);
+  std::FILE* csv = std::fopen(dir.file("episodes.csv").c_str(), "a");
+  if (!csv) throw std::runtime_error("cannot append to " + dir.file("episodes.csv"));
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_guard(csv, &std::fclose);
+
+  std::vector<uint8_t> state_buffer;
+  auto write_state = [&](uint32_t ep, double train_wall) {
+    if (state_buffer.empty()) state_buffer.resize(rl::DqnAgent::state_blob_bytes(shape, dqn, true));
+    const Result<size_t> n = agent.save(Span<uint8_t>(state_buffer.data(), state_buffer.size()), true);
+    if (!n.is_ok()) throw std::runtime_error(std::string("saving the learner: ") + n.status().message());
+    host::make_directories(dir.file("state"));
+    const std::string path = dir.file(RunDir::resume_name(ep));
+    nlohmann::json meta = {{"episode", ep}, {"train_wall_s", train_wall}};
+    host::write_text_atomic(state_meta_name(path), meta.dump() + "\n");
+    host::write_file_atomic(path, state_buffer.data(), n.value());
+    // Keep the newest two: the previous one is the fallback if this one is ever torn.
+    const std::vector<CheckpointFile> all = dir.resume_states();
+    for (size_t i = 0; i + 2 < all.size(); ++i) {
+      fs::remove(all[i].path);
+      fs::remove(state_meta_name(all[i].path));
+    }
+  };
+  auto write_model = [&](uint32_t ep) {
+    host::make_directories(dir.file("checkpoints"));
+    host::CnnModel m;
+    m.shape = shape;
+    m.params.assign(agent.online(), agent.online() + shape.param_floats());
+    host::write_cnn_model(dir.file(RunDir::checkpoint_name(ep)), m);
+  };
+
+  const uint32_t k = shape.extra;
+  std::vector<float> extra_now(k), extra_next(k);
+  const float* no_extra = nullptr;
+  auto features_of = [&](const sim::Frame& f, std::vector<float>& dst) -> const float* {
+    if (!k) return no_extra;
+    const uint8_t* p = f.data();
+    hooks.features->compute(&p, 1, dst.data());
+    return dst.data();
+  };
+
+  sim::Env env;
+  std::deque<double> recent_returns, recent_wall;
+  std::deque<int> recent_reached;
+  const uint64_t steps_at_start = agent.env_steps();
+  auto last_episode_end = Clock::now();
+  char row[512];
+  while (episode < config.episodes) {
+    if (hooks.stop && hooks.stop->load()) {
+      out.interrupted = true;
+      break;
+    }
+    const EpisodeSetup setup = source.at(episode);
+    const sim::ResetResult start = env.reset(setup.config, setup.env_seed);
+    const float* extra = features_of(start.obs, extra_now);
+    agent.begin_episode(start.obs.data(), extra);
+    const bool blocked = start.info.path_blocked;
+    double ret = 0.0, loss_sum = 0.0, norm_sum = 0.0;
+    uint32_t trained = 0;
+    bool reached = false;
+    for (;;) {
+      const uint32_t a = agent.act(env.frame().data(), extra);
+      const sim::StepResult s = env.step(static_cast<int>(a));
+      ret += s.reward;
+      const float* next_extra = features_of(s.obs, extra_next);
+      const uint64_t g = agent.grad_steps();
+      agent.observe(a, static_cast<float>(s.reward), s.obs.data(), next_extra, s.terminated);
+      if (agent.grad_steps() != g) {
+        const float loss = agent.last_loss(), norm = agent.last_grad_norm();
+        if (!std::isfinite(loss) || !std::isfinite(norm)) {
+          const std::string diag = dir.file("state/diagnostic-" + std::to_string(episode + 1) + ".sfb");
+          std::vector<uint8_t> b(rl::DqnAgent::state_blob_bytes(shape, dqn, false));
+          const Result<size_t> n = agent.save(Span<uint8_t>(b.data(), b.size()), false);
+          host::make_directories(dir.file("state"));
+          if (n.is_ok()) host::write_file_atomic(diag, b.data(), n.value());
+          throw std::runtime_error("numerical fault in episode " + std::to_string(episode + 1) + ", environment step " +
+                                   std::to_string(agent.env_steps()) + ", gradient step " +
+                                   std::to_string(agent.grad_steps()) + ": the " +
+                                   (!std::isfinite(loss) ? "loss" : "gradient norm") + " is " +
+                                   (std::isnan(!std::isfinite(loss) ? loss : norm) ? "NaN" : "infinite") +
+                                   " (learner saved to " + diag + ")");
+        }
+        loss_sum += loss;
+        norm_sum += norm;
+        ++trained;
+      }
+      if (k) extra_now.swap(extra_next), extra = extra_now.data();
+      if (s.terminated || s.truncated) {
+        reached = s.terminated;
+        break;
+      }
+    }
+    ++episode;
+    const auto now = Clock::now();
+    const double wall = wall_before + std::chrono::duration<double>(now - started).count();
+    std::snprintf(row, sizeof(row), "%u,%lld,%d,%d,%.6f,%d,%.6f,%.6g,%.6g,%llu,%llu,%.3f\n", episode,
+                  static_cast<long long>(setup.index), blocked ? 1 : 0, env.info().step, ret, reached ? 1 : 0,
+                  static_cast<double>(agent.epsilon()), trained ? loss_sum / trained : 0.0,
+                  trained ? norm_sum / trained : 0.0, static_cast<unsigned long long>(agent.env_steps()),
+                  static_cast<unsigned long long>(agent.grad_steps()), wall);
+    std::fputs(row, csv);
+    std::fflush(csv);
+
+    recent_returns.push_back(ret);
+    recent_reached.push_back(reached ? 1 : 0);
+    recent_wall.push_back(std::chrono::duration<double>(now - last_episode_end).count());
+    last_episode_end = now;
+    if (recent_returns.size() > 50) recent_returns.pop_front(), recent_reached.pop_front(), recent_wall.pop_front();
+
+    if (episode % config.checkpoint_every == 0 || episode == config.episodes) write_model(episode);
+    const bool stopping = hooks.stop && hooks.stop->load();
+    // (No state after the last episode: the run is complete and its states are removed.)
+    if ((episode % config.resume_every == 0 && episode < config.episodes) || stopping) write_state(episode, wall);
+
+    if (hooks.progress) {
+      double mean_ret = 0, mean_wall = 0;
+      int reached_n = 0;
+      for (size_t i = 0; i < recent_returns.size(); ++i)
+        mean_ret += recent_returns[i], mean_wall += recent_wall[i], reached_n += recent_reached[i];
+      mean_ret /= recent_returns.size();
+      mean_wall /= recent_wall.size();
+      const double this_wall = std::chrono::duration<double>(now - started).count();
+      const double sps = this_wall > 0 ? (agent.env_steps() - steps_at_start) / this_wall : 0.0;
+      char line[256];
+      std::snprintf(line, sizeof(line),
+                    "train %s seed %llu: episode %u/%u  %.0f steps/s  eps %.3f  last %zu: return %.2f reached %.0f%%  ETA %s",
+                    config.task.c_str(), static_cast<unsigned long long>(config.seed), episode, config.episodes, sps,
+                    static_cast<double>(agent.epsilon()), recent_returns.size(), mean_ret,
+                    100.0 * reached_n / recent_returns.size(),
+                    host::format_duration(mean_wall * (config.episodes - episode)).c_str());
+      hooks.progress->update(line, episode == config.episodes);
+    }
+  }
+  out.episodes_done = episode;
+  out.env_steps = agent.env_steps();
+  out.grad_steps = agent.grad_steps();
+  out.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
+  out.train_wall_s = wall_before + out.wall_s;
+  if (episode == config.episodes && !out.interrupted) {
+    nlohmann::json summary = {{"episodes", episode},
+                              {"env_steps", agent.env_steps()},
+                              {"grad_steps", agent.grad_steps()},
+                              {"train_wall_s", out.train_wall_s},
+                              {"env_steps_per_s", out.train_wall_s > 0 ? agent.env_steps() / out.train_wall_s : 0.0},
+                              {"final_checkpoint", RunDir::checkpoint_name(episode)}};
+    host::write_text_atomic(dir.file("train_summary.json"), summary.dump(2) + "\n");
+    // The resume states (the replay makes them ~0.6 GB) are not needed once training ended.
+    for (const CheckpointFile& s : dir.resume_states()) {
+      fs::remove(s.path);
+      fs::remove(state_meta_name(s.path));
+    }
+    out.completed = true;
+  }
+  return out;
+}
+
+}  // namespace experiment
+}  // namespace sf

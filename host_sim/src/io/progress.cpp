@@ -1,0 +1,59 @@
+#include "slowfeat/host/progress.h"
+
+#include <unistd.h>
+
+#include <cmath>
+
+namespace sf {
+namespace host {
+
+ProgressLine::ProgressLine(std::FILE* out, double plain_interval_s)
+    : out_(out), terminal_(::isatty(::fileno(out)) != 0), interval_(plain_interval_s) {}
+
+ProgressLine::~ProgressLine() { finish(); }
+
+void ProgressLine::update(const std::string& text, bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  if (terminal_) {
+    std::fprintf(out_, "\r\033[K%s", text.c_str());
+    std::fflush(out_);
+    open_ = true;
+    return;
+  }
+  if (!force && printed_ && std::chrono::duration<double>(now - last_).count() < interval_) return;
+  std::fprintf(out_, "%s\n", text.c_str());
+  std::fflush(out_);
+  last_ = now;
+  printed_ = true;
+}
+
+void ProgressLine::message(const std::string& text) {
+  if (open_) std::fprintf(out_, "\r\033[K");
+  open_ = false;
+  std::fprintf(out_, "%s\n", text.c_str());
+  std::fflush(out_);
+}
+
+void ProgressLine::finish() {
+  if (open_) {
+    std::fprintf(out_, "\n");
+    std::fflush(out_);
+  }
+  open_ = false;
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof(buf), "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  else if (s >= 60)
+    std::snprintf(buf, sizeof(buf), "%ldm%02lds", s / 60, s % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%lds", s);
+  return buf;
+}
+
+}  // namespace host
+}  // namespace sf
