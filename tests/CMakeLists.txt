@@ -114,3 +114,10 @@ add_test(NAME app.net.forward_rejects_float_frames
 set_tests_properties(app.net.forward_rejects_float_frames PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.net.info COMMAND slowfeat net info)
 set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")
+# The experiment stages: settings, evaluator and protocol, trainer (resume, refusal, learning).
+slowfeat_test(experiment_test
+  SOURCES experiment/settings_test.cpp experiment/evaluator_test.cpp experiment/trainer_test.cpp
+  LIBS host_experiment)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)
+endif()
