@@ -121,3 +121,12 @@ slowfeat_test(experiment_test
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)
 endif()
+# `slowfeat train` / `evaluate` from outside: SIGKILL / SIGINT + resume equal an uninterrupted
+# run, the protocol's files, a hand-checked scripted result; and every refusal.
+add_test(NAME app.train_evaluate_end_to_end
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/train_evaluate_e2e.py
+                 $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_e2e)
+add_test(NAME app.train_evaluate_refusals
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/cli_refusals.py
+                 $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_refusals)
+set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 600)

@@ -1,7 +1,7 @@
 // `slowfeat evaluate`: the evaluation protocol of SPEC section 6 (experiment/protocol.h).
 //   slowfeat evaluate RUN_DIR [--validation-results 5] [--test-results 15] [--epsilon 0.05] [--no-plot]
 //   slowfeat evaluate --policy random|scripted --task primary|secondary [--config-seed S]
-//                     [--validation-configs 100] [--test-configs 100] [--out DIR]
+//                     [--validation-configs 100] [--test-configs 100] [--configs FILE] [--out DIR]
 // A run directory gets RUN_DIR/evaluation.json, evaluation/results.csv and
 // evaluation/learning_curve.png; the reference policies are evaluated beside it on the same
 // sets and seeds. A reference policy alone is evaluated on the task's sets for a config seed.
@@ -22,7 +22,7 @@ namespace app {
 namespace {
 
 struct EvaluateOptions {
-  std::string run_dir, policy, task, out;
+  std::string run_dir, policy, task, out, configs;
   uint64_t config_seed = experiment::TrainConfig().config_seed;
   uint32_t validation_results = 5, test_results = 15, validation_configs = 100, test_configs = 100;
   float epsilon = 0.05f;
@@ -70,18 +70,31 @@ void evaluate_reference(const EvaluateOptions& o) {
   else
     throw UsageError("--policy: unknown policy '" + o.policy + "' (random, scripted; a learned policy is a RUN_DIR)");
   enable_flush_to_zero();
-  const sim::ConfigSets sets = sim::sample_config_sets(task, o.config_seed, 0, o.validation_configs, o.test_configs);
+  sim::ConfigSets sets;
+  experiment::ProtocolSettings protocol = protocol_of(o);
+  if (!o.configs.empty()) {
+    // A given set: test results on it only.
+    sim::Task file_task;
+    sets.test = sim::load_configs(o.configs, &file_task);
+    if (file_task != task)
+      throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) + " configurations, --task is " +
+                       o.task);
+    protocol.validation_results = 0;
+  } else {
+    sets = sim::sample_config_sets(task, o.config_seed, 0, o.validation_configs, o.test_configs);
+  }
   host::ProgressLine progress(stderr);
   const experiment::PolicyResults r =
-      experiment::evaluate_policy(*policy, sets.validation, sets.test, protocol_of(o), &progress, policy->name());
+      experiment::evaluate_policy(*policy, sets.validation, sets.test, protocol, &progress, policy->name());
   progress.finish();
   const nlohmann::json test = experiment::summary_json(r.test), val = experiment::summary_json(r.validation);
-  std::printf("evaluate: %s policy on the %s task (config seed %llu), %u test results x %u configurations, epsilon %.2f\n",
-              policy->name().c_str(), sim::task_name(task), static_cast<unsigned long long>(o.config_seed),
-              o.test_results, o.test_configs, static_cast<double>(o.epsilon));
+  const std::string from = o.configs.empty() ? "config seed " + std::to_string(o.config_seed) : o.configs;
+  std::printf("evaluate: %s policy on the %s task (%s), %u test results x %zu configurations, epsilon %.2f\n",
+              policy->name().c_str(), sim::task_name(task), from.c_str(), o.test_results, sets.test.size(),
+              static_cast<double>(o.epsilon));
   print_header();
   print_row("test", test);
-  print_row("validation", val);
+  if (!r.validation.empty()) print_row("validation", val);
   if (!o.out.empty()) {
     host::make_directories(o.out);
     experiment::write_results_csv(o.out + "/results.csv", {&r});
@@ -149,6 +162,7 @@ void add_evaluate_command(CLI::App& app, ExitStatus&) {
   cmd->add_option("--test-results", o->test_results, "test results per checkpoint")
       ->check(CLI::Range(1u, 1000u))->capture_default_str();
   cmd->add_option("--epsilon", o->epsilon, "exploration during evaluation")->check(CLI::Range(0.0f, 1.0f))->capture_default_str();
+  cmd->add_option("--configs", o->configs, "evaluate on this configuration file (test results only; with --policy)");
   cmd->add_option("--out", o->out, "output directory (with --policy)");
   cmd->add_flag("--no-plot", o->no_plot, "do not draw the learning curve");
   cmd->callback([o] {
