@@ -67,6 +67,9 @@ add_library(host_experiment STATIC
   src/experiment/evaluator.cpp
   src/experiment/protocol.cpp
   src/experiment/trainer.cpp
+  src/experiment/source_features.cpp
+  src/experiment/transfer.cpp
+  src/experiment/collect.cpp
   src/io/progress.cpp
 )
 add_dependencies(host_experiment slowfeat_git_revision)
@@ -75,4 +78,4 @@ target_compile_definitions(host_experiment PRIVATE SLOWFEAT_SOURCE_DIR="${PROJEC
 target_link_libraries(host_experiment PUBLIC host_sim host_net host_io nlohmann_json::nlohmann_json
                       PRIVATE slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_experiment)
-target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/signals.cpp)
+target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_collect.cpp app/signals.cpp)

@@ -13,6 +13,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/train_config.h"
+#include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/sim/config_sampler.h"
@@ -111,12 +112,9 @@ void evaluate_run_dir(const EvaluateOptions& o) {
   if (!dir.has_manifest()) throw std::runtime_error(o.run_dir + ": no run.json (not a run directory)");
   enable_flush_to_zero();
   const experiment::ProtocolSettings settings = protocol_of(o);
-  auto make_policy = [&](const experiment::CheckpointFile& f) -> std::unique_ptr<experiment::BatchPolicy> {
-    host::CnnModel m = host::read_cnn_model(f.path);
-    return std::make_unique<experiment::QNetworkPolicy>(m.shape, std::move(m.params), settings.batch);
-  };
+  const experiment::RunPolicies policies = experiment::run_policies(dir, settings.batch);
   host::ProgressLine progress(stderr);
-  const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, make_policy, &progress);
+  const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, policies.factory, &progress);
   progress.finish();
   const nlohmann::json j = nlohmann::json::parse(host::read_file(dir.file("evaluation.json")));
   std::printf("evaluate: %s (%s task), %zu checkpoints, %u validation + %u test results each, epsilon %.2f\n",

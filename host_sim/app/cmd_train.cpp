@@ -1,7 +1,8 @@
 // `slowfeat train`: the training stage (experiment/trainer.h) on the command line.
 //   slowfeat train --task primary|secondary --out RUN_DIR [--episodes 2000] [--configs N | --fresh]
 //                  [--seed S] [--config run.json] [--threads 1|2] [--checkpoint-every K]
-//                  [--resume-every R] [--set key=value ...] [--list-settings]
+//                  [--resume-every R] [--transfer none|full|pca|sfa|incsfa --source SOURCE_RUN
+//                  [--projection DIR]] [--set key=value ...] [--list-settings]
 // Settings resolve as: defaults <- --config file <- flags <- --set. Running the same command
 // again on RUN_DIR resumes it (or says it is complete); a RUN_DIR holding another
 // configuration is refused with the differing keys. SIGINT / SIGTERM finish the running
@@ -23,6 +24,7 @@ namespace {
 
 struct TrainOptions {
   std::string task, out, episodes, configs, seed, config_file, threads, checkpoint_every, resume_every;
+  std::string transfer, source, projection;
   bool fresh = false;
   bool list = false;
   std::vector<std::string> sets;
@@ -57,6 +59,9 @@ void run(const TrainOptions& o, ExitStatus& exit) {
     flag(o.threads, "threads", "--threads");
     flag(o.checkpoint_every, "checkpoint_every", "--checkpoint-every");
     flag(o.resume_every, "resume_every", "--resume-every");
+    flag(o.transfer, "transfer.mode", "--transfer");
+    if (!o.source.empty()) config.transfer.source = o.source;
+    if (!o.projection.empty()) config.transfer.projection = o.projection;
     if (!o.configs.empty() && o.fresh) throw UsageError("--configs and --fresh exclude each other");
     if (!o.configs.empty()) {
       flag(o.configs, "configs", "--configs");
@@ -126,6 +131,9 @@ void add_train_command(CLI::App& app, ExitStatus& exit) {
   cmd->add_option("--threads", o->threads, "threads of one train step, 1 or 2 (results depend on it)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "episodes between model checkpoints (default 500)");
   cmd->add_option("--resume-every", o->resume_every, "episodes between resume states (default 100)");
+  cmd->add_option("--transfer", o->transfer, "none | full | pca | sfa | incsfa (SPEC section 5)");
+  cmd->add_option("--source", o->source, "source run directory (its best checkpoint) or model file, for --transfer");
+  cmd->add_option("--projection", o->projection, "projection.sfb or `features fit` directory, for pca/sfa/incsfa");
   cmd->add_option("--set", o->sets, "override any setting: key=value (see --list-settings)");
   cmd->add_flag("--list-settings", o->list, "print every setting with its default and range");
   cmd->callback([o, &exit] { run(*o, exit); });

@@ -30,6 +30,7 @@ void add_features_command(CLI::App& app, ExitStatus& exit);
 void add_net_command(CLI::App& app, ExitStatus& exit);
 void add_train_command(CLI::App& app, ExitStatus& exit);
 void add_evaluate_command(CLI::App& app, ExitStatus& exit);
+void add_collect_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   sf::app::add_net_command(app, exit);
   sf::app::add_train_command(app, exit);
   sf::app::add_evaluate_command(app, exit);
+  sf::app::add_collect_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

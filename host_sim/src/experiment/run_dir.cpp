@@ -82,8 +82,9 @@ nlohmann::json RunDir::read_manifest() const {
   return j;
 }
 
-void RunDir::write_manifest(const std::string& stage, const nlohmann::json& config) const {
-  nlohmann::json j;
+void RunDir::write_manifest(const std::string& stage, const nlohmann::json& config,
+                            const nlohmann::json& extra) const {
+  nlohmann::json j = extra.is_object() ? extra : nlohmann::json::object();
   j["format"] = kManifestFormat;
   j["version"] = kManifestVersion;
   j["stage"] = stage;

@@ -65,6 +65,11 @@ Settings settings_of(TrainConfig& c) {
   s.add("evaluation.test_results", &e.test_results, 1, 1000, "test results per checkpoint");
   s.add("evaluation.validation_configs", &e.validation_configs, 1, 100000, "configurations per validation result");
   s.add("evaluation.test_configs", &e.test_configs, 1, 100000, "configurations per test result");
+  TransferSettings& t = c.transfer;
+  s.add("transfer.mode", &t.mode, {"none", "full", "pca", "sfa", "incsfa"},
+        "features of a frozen source network concatenated to the hidden layer");
+  s.add("transfer.source", &t.source, {}, "source run directory (its best checkpoint) or model file");
+  s.add("transfer.projection", &t.projection, {}, "projection.sfb (or its directory) for pca, sfa, incsfa");
   return s;
 }
 
@@ -75,6 +80,16 @@ void validate(const TrainConfig& c, const std::string& what) {
   if (c.threads > c.dqn.batch) throw std::invalid_argument(what + ": threads exceeds dqn.batch");
   if (c.dqn.epsilon_end > c.dqn.epsilon_start)
     throw std::invalid_argument(what + ": dqn.epsilon_end exceeds dqn.epsilon_start");
+  const TransferSettings& t = c.transfer;
+  if (t.mode == "none" && (!t.source.empty() || !t.projection.empty()))
+    throw std::invalid_argument(what + ": transfer.source / transfer.projection given but transfer.mode is none");
+  if (t.mode != "none" && t.source.empty())
+    throw std::invalid_argument(what + ": transfer.mode " + t.mode + " needs transfer.source (--source SOURCE_RUN)");
+  if (t.mode == "full" && !t.projection.empty())
+    throw std::invalid_argument(what + ": transfer.mode full uses the hidden layer itself: no transfer.projection");
+  if ((t.mode == "pca" || t.mode == "sfa" || t.mode == "incsfa") && t.projection.empty())
+    throw std::invalid_argument(what + ": transfer.mode " + t.mode +
+                                " needs transfer.projection (--projection DIR from `slowfeat features fit`)");
 }
 
 nlohmann::json to_json(const TrainConfig& config) {

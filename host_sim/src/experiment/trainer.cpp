@@ -13,6 +13,7 @@
 
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/seeds.h"
+#include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/host/thread_pool.h"
@@ -101,28 +102,28 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     if (hooks.log) hooks.log(m);
   };
   validate(config, "settings");
+  TrainConfig absolute = config;
+  absolute.transfer = absolute_paths(config.transfer);
   const sim::Task task = config.task_enum();
-  nn::CnnShape shape = config.shape();
-  if (hooks.features) shape = nn::with_extra(shape, hooks.features->k());
   const rl::DqnConfig dqn = config.resolved_dqn();
-  const nlohmann::json resolved = to_json(config);
+  const nlohmann::json resolved = to_json(absolute);
 
   dir.create_and_lock();
+  TransferInputs inputs;
   if (dir.has_manifest()) {
     const nlohmann::json stored = dir.read_manifest();
-    nlohmann::json stored_id = identity_of(stored["config"]), want_id = identity_of(resolved);
-    if (stored.contains("transfer")) stored_id["transfer"] = stored["transfer"];
-    if (!hooks.manifest_extra.is_null() && hooks.manifest_extra.contains("transfer"))
-      want_id["transfer"] = hooks.manifest_extra["transfer"];
-    dir.check_same_job("train", want_id, stored_id);
-  } else {
-    dir.write_manifest("train", resolved);
-    if (!hooks.manifest_extra.is_null()) {
-      nlohmann::json m = dir.read_manifest();
-      for (auto it = hooks.manifest_extra.begin(); it != hooks.manifest_extra.end(); ++it) m[it.key()] = it.value();
-      host::write_text_atomic(dir.file("run.json"), m.dump(2) + "\n");
+    dir.check_same_job("train", identity_of(resolved), identity_of(stored["config"]));
+    if (stored.contains("transfer_inputs")) {
+      inputs = transfer_inputs_from_json(stored["transfer_inputs"]);
+      check_unchanged(inputs, dir.path());
     }
+  } else {
+    inputs = resolve_transfer(absolute.transfer);  // before anything is written
+    dir.write_manifest("train", resolved, {{"transfer_inputs", to_json(inputs)}});
   }
+  const std::unique_ptr<SourceFeatures> features = make_source_features(inputs, 1);
+  nn::CnnShape shape = config.shape();
+  if (features) shape = nn::with_extra(shape, features->k());
   TrainOutcome out;
   if (dir.exists("train_summary.json")) {
     out.completed = out.already_complete = true;
@@ -217,7 +218,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   auto features_of = [&](const sim::Frame& f, std::vector<float>& dst) -> const float* {
     if (!k) return no_extra;
     const uint8_t* p = f.data();
-    hooks.features->compute(&p, 1, dst.data());
+    features->compute(&p, 1, dst.data());
     return dst.data();
   };
 

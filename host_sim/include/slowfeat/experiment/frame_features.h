@@ -1,7 +1,8 @@
 // FrameFeatures: k extra inputs computed from each camera frame and concatenated to the
 // learning network's last hidden layer (SPEC section 5: the frozen source network's hidden
-// layer through a frozen projection). The trainer and the evaluated policy call it on the
-// same frames, so a transfer run sees identical features in training and in evaluation.
+// layer through a frozen projection). The trainer (one frame per step) and the evaluated
+// policy (batches of frames) call the same object, so a transfer run sees the same features
+// in training and in evaluation, up to the float rounding of a batched network forward.
 #pragma once
 
 #include <cstdint>

@@ -43,9 +43,10 @@ class RunDir {
 
   bool has_manifest() const { return exists("run.json"); }
   nlohmann::json read_manifest() const;
-  // Writes run.json for `stage` with the resolved settings, the git revision and the
-  // slowfeat version.
-  void write_manifest(const std::string& stage, const nlohmann::json& config) const;
+  // Writes run.json for `stage` with the resolved settings, the git revision, the slowfeat
+  // version and `extra` top-level entries (e.g. the resolved transfer inputs).
+  void write_manifest(const std::string& stage, const nlohmann::json& config,
+                      const nlohmann::json& extra = nlohmann::json::object()) const;
   // For a directory that already holds a manifest: throws naming every differing key (and
   // suggesting a new directory) unless stage and identity match.
   void check_same_job(const std::string& stage, const nlohmann::json& identity,

@@ -24,6 +24,13 @@ struct EvaluationSettings {
   uint32_t test_configs = 100;
 };
 
+// SPEC section 5: what the new network receives beside its own hidden layer.
+struct TransferSettings {
+  std::string mode = "none";  // none | full | pca | sfa | incsfa
+  std::string source;         // source run directory (its best checkpoint) or model file
+  std::string projection;     // projection.sfb or a `features fit` directory (pca, sfa, incsfa)
+};
+
 struct TrainConfig {
   std::string task = "primary";     // primary | secondary
   uint32_t episodes = 2000;
@@ -36,6 +43,7 @@ struct TrainConfig {
   uint32_t resume_every = 100;      // full learner state incl. replay, for resume
   rl::DqnConfig dqn = default_dqn();
   EvaluationSettings evaluation;
+  TransferSettings transfer;
 
   static rl::DqnConfig default_dqn();
 

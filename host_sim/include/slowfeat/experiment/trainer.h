@@ -5,6 +5,11 @@
 // per-episode log. Started again on the same directory with the same settings, it continues
 // from the newest intact resume state and ends with exactly the weights of an uninterrupted
 // run; a torn or corrupt state is reported and the previous one used.
+//
+// A transfer run (config.transfer.mode != none) resolves its frozen source model and
+// projection once, records them with their checksums in run.json ("transfer_inputs"), and
+// refuses to resume if they changed. The source features of every frame are computed once,
+// when the frame is observed, and stored in the replay beside it.
 #pragma once
 
 #include <atomic>
@@ -12,7 +17,6 @@
 #include <functional>
 #include <string>
 
-#include "slowfeat/experiment/frame_features.h"
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/train_config.h"
 #include "slowfeat/host/progress.h"
@@ -26,9 +30,6 @@ struct TrainHooks {
   const std::atomic<int>* stop = nullptr;
   host::ProgressLine* progress = nullptr;  // progress line; nullptr = silent
   std::function<void(const std::string&)> log;  // messages (resumed from, warnings)
-  FrameFeatures* features = nullptr;        // transfer features, k = features->k()
-  // Extra manifest content (e.g. the transfer's source run and projection).
-  nlohmann::json manifest_extra;
 };
 
 struct TrainOutcome {
