@@ -70,6 +70,12 @@ add_library(host_experiment STATIC
   src/experiment/source_features.cpp
   src/experiment/transfer.cpp
   src/experiment/collect.cpp
+  src/experiment/profile.cpp
+  src/experiment/plan.cpp
+  src/experiment/job_runner.cpp
+  src/experiment/statistics.cpp
+  src/experiment/analysis.cpp
+  src/experiment/report.cpp
   src/io/progress.cpp
 )
 add_dependencies(host_experiment slowfeat_git_revision)
@@ -78,4 +84,5 @@ target_compile_definitions(host_experiment PRIVATE SLOWFEAT_SOURCE_DIR="${PROJEC
 target_link_libraries(host_experiment PUBLIC host_sim host_net host_io nlohmann_json::nlohmann_json
                       PRIVATE slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_experiment)
-target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_collect.cpp app/signals.cpp)
+target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_collect.cpp app/cmd_run.cpp
+               app/cmd_plan.cpp app/cmd_analyze.cpp app/cmd_report.cpp app/profile_options.cpp app/signals.cpp)

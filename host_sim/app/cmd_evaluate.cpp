@@ -28,6 +28,7 @@ struct EvaluateOptions {
   uint32_t validation_results = 5, test_results = 15, validation_configs = 100, test_configs = 100;
   float epsilon = 0.05f;
   bool no_plot = false;
+  bool validation_results_given = false, test_results_given = false, epsilon_given = false;
 };
 
 std::string cell(const nlohmann::json& s, const char* metric) {
@@ -111,15 +112,22 @@ void evaluate_run_dir(const EvaluateOptions& o) {
   experiment::RunDir dir(o.run_dir);
   if (!dir.has_manifest()) throw std::runtime_error(o.run_dir + ": no run.json (not a run directory)");
   enable_flush_to_zero();
-  const experiment::ProtocolSettings settings = protocol_of(o);
+  // The run's own evaluation settings unless the command line says otherwise.
+  const experiment::TrainConfig config =
+      experiment::train_config_from_json(dir.read_manifest()["config"], dir.file("run.json"));
+  EvaluateOptions effective = o;
+  if (!o.validation_results_given) effective.validation_results = config.evaluation.validation_results;
+  if (!o.test_results_given) effective.test_results = config.evaluation.test_results;
+  if (!o.epsilon_given) effective.epsilon = config.dqn.eval_epsilon;
+  const experiment::ProtocolSettings settings = protocol_of(effective);
   const experiment::RunPolicies policies = experiment::run_policies(dir, settings.batch);
   host::ProgressLine progress(stderr);
   const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, policies.factory, &progress);
   progress.finish();
   const nlohmann::json j = nlohmann::json::parse(host::read_file(dir.file("evaluation.json")));
   std::printf("evaluate: %s (%s task), %zu checkpoints, %u validation + %u test results each, epsilon %.2f\n",
-              o.run_dir.c_str(), j["task"].get<std::string>().c_str(), ev.checkpoints.size(), o.validation_results,
-              o.test_results, static_cast<double>(o.epsilon));
+              o.run_dir.c_str(), j["task"].get<std::string>().c_str(), ev.checkpoints.size(),
+              settings.validation_results, settings.test_results, static_cast<double>(settings.epsilon));
   print_header();
   for (const nlohmann::json& c : j["checkpoints"]) {
     char label[64];
@@ -155,15 +163,20 @@ void add_evaluate_command(CLI::App& app, ExitStatus&) {
       ->check(CLI::Range(1u, 100000u))->capture_default_str();
   cmd->add_option("--test-configs", o->test_configs, "test set size (with --policy)")
       ->check(CLI::Range(1u, 100000u))->capture_default_str();
-  cmd->add_option("--validation-results", o->validation_results, "validation results per checkpoint")
-      ->check(CLI::Range(1u, 1000u))->capture_default_str();
-  cmd->add_option("--test-results", o->test_results, "test results per checkpoint")
-      ->check(CLI::Range(1u, 1000u))->capture_default_str();
-  cmd->add_option("--epsilon", o->epsilon, "exploration during evaluation")->check(CLI::Range(0.0f, 1.0f))->capture_default_str();
+  CLI::Option* vr = cmd->add_option("--validation-results", o->validation_results,
+                                     "validation results per checkpoint (default: the run's, else 5)")
+                        ->check(CLI::Range(1u, 1000u));
+  CLI::Option* tr = cmd->add_option("--test-results", o->test_results, "test results per checkpoint (default: the run's, else 15)")
+                        ->check(CLI::Range(1u, 1000u));
+  CLI::Option* ep = cmd->add_option("--epsilon", o->epsilon, "exploration during evaluation (default: the run's, else 0.05)")
+                        ->check(CLI::Range(0.0f, 1.0f));
   cmd->add_option("--configs", o->configs, "evaluate on this configuration file (test results only; with --policy)");
   cmd->add_option("--out", o->out, "output directory (with --policy)");
   cmd->add_flag("--no-plot", o->no_plot, "do not draw the learning curve");
-  cmd->callback([o] {
+  cmd->callback([o, vr, tr, ep] {
+    o->validation_results_given = vr->count() > 0;
+    o->test_results_given = tr->count() > 0;
+    o->epsilon_given = ep->count() > 0;
     if (!o->policy.empty()) {
       if (!o->run_dir.empty()) throw UsageError("give either RUN_DIR or --policy, not both");
       if (o->task.empty()) throw UsageError("--policy needs --task primary|secondary");

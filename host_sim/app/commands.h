@@ -31,6 +31,10 @@ void add_net_command(CLI::App& app, ExitStatus& exit);
 void add_train_command(CLI::App& app, ExitStatus& exit);
 void add_evaluate_command(CLI::App& app, ExitStatus& exit);
 void add_collect_command(CLI::App& app, ExitStatus& exit);
+void add_run_command(CLI::App& app, ExitStatus& exit);
+void add_plan_command(CLI::App& app, ExitStatus& exit);
+void add_analyze_command(CLI::App& app, ExitStatus& exit);
+void add_report_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   sf::app::add_train_command(app, exit);
   sf::app::add_evaluate_command(app, exit);
   sf::app::add_collect_command(app, exit);
+  sf::app::add_run_command(app, exit);
+  sf::app::add_plan_command(app, exit);
+  sf::app::add_analyze_command(app, exit);
+  sf::app::add_report_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

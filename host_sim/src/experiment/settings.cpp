@@ -120,7 +120,7 @@ void Settings::set_one(const std::string& key, const nlohmann::json& value, cons
     if (f.key.find(tail) != std::string::npos) known += (known.empty() ? "" : ", ") + f.key;
   }
   throw std::invalid_argument(what + ": unknown key '" + key + "'" +
-                              (known.empty() ? std::string(" (slowfeat train --list-settings shows them all)")
+                              (known.empty() ? std::string(" (--list-settings shows them all)")
                                              : " (did you mean " + known + "?)"));
 }
 

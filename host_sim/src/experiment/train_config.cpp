@@ -29,47 +29,47 @@ rl::DqnConfig TrainConfig::resolved_dqn() const {
   return c;
 }
 
-Settings settings_of(TrainConfig& c) {
+Settings settings_of(TrainConfig& c, const std::string& p) {
   Settings s;
-  s.add("task", &c.task, {"primary", "secondary"}, "task to learn (rectangle / L-shaped obstacle)");
-  s.add("episodes", &c.episodes, 1, 10000000, "training episodes (200 steps at most each)");
-  s.add("configs", &c.configs, 0, 1000000, "fixed training configurations, 0 = a fresh one every episode");
-  s.add("seed", &c.seed, 0, UINT64_MAX, "run seed: weights, exploration, replay sampling, episode seeds");
-  s.add("config_seed", &c.config_seed, 0, UINT64_MAX, "seed of the task's train/validation/test configuration sets");
-  s.add("network", &c.network, {"paper", "compact"}, "network configuration (models/README.md)");
-  s.add("threads", &c.threads, 1, 2, "tasks of one train step (results depend on it)");
-  s.add("checkpoint_every", &c.checkpoint_every, 1, 10000000, "episodes between model checkpoints");
-  s.add("resume_every", &c.resume_every, 1, 10000000, "episodes between resume states (learner + replay)");
+  s.add(p + "task", &c.task, {"primary", "secondary"}, "task to learn (rectangle / L-shaped obstacle)");
+  s.add(p + "episodes", &c.episodes, 1, 10000000, "training episodes (200 steps at most each)");
+  s.add(p + "configs", &c.configs, 0, 1000000, "fixed training configurations, 0 = a fresh one every episode");
+  s.add(p + "seed", &c.seed, 0, UINT64_MAX, "run seed: weights, exploration, replay sampling, episode seeds");
+  s.add(p + "config_seed", &c.config_seed, 0, UINT64_MAX, "seed of the task's train/validation/test configuration sets");
+  s.add(p + "network", &c.network, {"paper", "compact"}, "network configuration (models/README.md)");
+  s.add(p + "threads", &c.threads, 1, 2, "tasks of one train step (results depend on it)");
+  s.add(p + "checkpoint_every", &c.checkpoint_every, 1, 10000000, "episodes between model checkpoints");
+  s.add(p + "resume_every", &c.resume_every, 1, 10000000, "episodes between resume states (learner + replay)");
   rl::DqnConfig& d = c.dqn;
-  s.add("dqn.replay_capacity", &d.replay_capacity, 1, 10000000, "replay buffer transitions");
-  s.add("dqn.batch", &d.batch, 2, 4096, "transitions per gradient step");
-  s.add("dqn.gamma", &d.gamma, 0.0, 1.0, "discount");
-  s.add("dqn.lr", &d.adam.lr, 0.0, 1.0, "Adam learning rate (no decay)");
-  s.add("dqn.adam_beta1", &d.adam.beta1, 0.0, 0.999999, "Adam beta1");
-  s.add("dqn.adam_beta2", &d.adam.beta2, 0.0, 0.999999, "Adam beta2");
-  s.add("dqn.adam_eps", &d.adam.eps, 0.0, 1.0, "Adam epsilon");
-  s.add("dqn.huber_delta", &d.huber_delta, 1e-6, 1e6, "Huber loss delta");
-  s.add("dqn.grad_clip", &d.grad_clip_norm, 0.0, 1e9, "gradient-norm clip (0 = off)");
-  s.add("dqn.learning_starts", &d.learning_starts, 0, UINT64_MAX, "environment steps before the first gradient step");
-  s.add("dqn.train_every", &d.train_every, 1, 1000, "environment steps per gradient step");
-  s.add("dqn.target_update_every", &d.target_update_every, 1, UINT64_MAX, "environment steps per target copy");
-  s.add("dqn.epsilon_start", &d.epsilon_start, 0.0, 1.0, "exploration at step 0");
-  s.add("dqn.epsilon_end", &d.epsilon_end, 0.0, 1.0, "exploration after the decay");
-  s.add("dqn.epsilon_decay_steps", &d.epsilon_decay_steps, 0, UINT64_MAX,
+  s.add(p + "dqn.replay_capacity", &d.replay_capacity, 1, 10000000, "replay buffer transitions");
+  s.add(p + "dqn.batch", &d.batch, 2, 4096, "transitions per gradient step");
+  s.add(p + "dqn.gamma", &d.gamma, 0.0, 1.0, "discount");
+  s.add(p + "dqn.lr", &d.adam.lr, 0.0, 1.0, "Adam learning rate (no decay)");
+  s.add(p + "dqn.adam_beta1", &d.adam.beta1, 0.0, 0.999999, "Adam beta1");
+  s.add(p + "dqn.adam_beta2", &d.adam.beta2, 0.0, 0.999999, "Adam beta2");
+  s.add(p + "dqn.adam_eps", &d.adam.eps, 0.0, 1.0, "Adam epsilon");
+  s.add(p + "dqn.huber_delta", &d.huber_delta, 1e-6, 1e6, "Huber loss delta");
+  s.add(p + "dqn.grad_clip", &d.grad_clip_norm, 0.0, 1e9, "gradient-norm clip (0 = off)");
+  s.add(p + "dqn.learning_starts", &d.learning_starts, 0, UINT64_MAX, "environment steps before the first gradient step");
+  s.add(p + "dqn.train_every", &d.train_every, 1, 1000, "environment steps per gradient step");
+  s.add(p + "dqn.target_update_every", &d.target_update_every, 1, UINT64_MAX, "environment steps per target copy");
+  s.add(p + "dqn.epsilon_start", &d.epsilon_start, 0.0, 1.0, "exploration at step 0");
+  s.add(p + "dqn.epsilon_end", &d.epsilon_end, 0.0, 1.0, "exploration after the decay");
+  s.add(p + "dqn.epsilon_decay_steps", &d.epsilon_decay_steps, 0, UINT64_MAX,
         "steps of the linear decay, 0 = 25% of episodes x 200");
-  s.add("dqn.eval_epsilon", &d.eval_epsilon, 0.0, 1.0, "exploration of the evaluated policy");
-  s.add("dqn.double_dqn", &d.double_dqn, "double DQN targets");
-  s.add("dqn.n_step", &d.n_step, 1, 100, "n-step returns (1 = one-step DQN)");
+  s.add(p + "dqn.eval_epsilon", &d.eval_epsilon, 0.0, 1.0, "exploration of the evaluated policy");
+  s.add(p + "dqn.double_dqn", &d.double_dqn, "double DQN targets");
+  s.add(p + "dqn.n_step", &d.n_step, 1, 100, "n-step returns (1 = one-step DQN)");
   EvaluationSettings& e = c.evaluation;
-  s.add("evaluation.validation_results", &e.validation_results, 1, 1000, "validation results per checkpoint");
-  s.add("evaluation.test_results", &e.test_results, 1, 1000, "test results per checkpoint");
-  s.add("evaluation.validation_configs", &e.validation_configs, 1, 100000, "configurations per validation result");
-  s.add("evaluation.test_configs", &e.test_configs, 1, 100000, "configurations per test result");
+  s.add(p + "evaluation.validation_results", &e.validation_results, 1, 1000, "validation results per checkpoint");
+  s.add(p + "evaluation.test_results", &e.test_results, 1, 1000, "test results per checkpoint");
+  s.add(p + "evaluation.validation_configs", &e.validation_configs, 1, 100000, "configurations per validation result");
+  s.add(p + "evaluation.test_configs", &e.test_configs, 1, 100000, "configurations per test result");
   TransferSettings& t = c.transfer;
-  s.add("transfer.mode", &t.mode, {"none", "full", "pca", "sfa", "incsfa"},
+  s.add(p + "transfer.mode", &t.mode, {"none", "full", "pca", "sfa", "incsfa"},
         "features of a frozen source network concatenated to the hidden layer");
-  s.add("transfer.source", &t.source, {}, "source run directory (its best checkpoint) or model file");
-  s.add("transfer.projection", &t.projection, {}, "projection.sfb (or its directory) for pca, sfa, incsfa");
+  s.add(p + "transfer.source", &t.source, {}, "source run directory (its best checkpoint) or model file");
+  s.add(p + "transfer.projection", &t.projection, {}, "projection.sfb (or its directory) for pca, sfa, incsfa");
   return s;
 }
 

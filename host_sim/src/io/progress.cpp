@@ -3,21 +3,49 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 
 namespace sf {
 namespace host {
 
 ProgressLine::ProgressLine(std::FILE* out, double plain_interval_s)
-    : out_(out), terminal_(::isatty(::fileno(out)) != 0), interval_(plain_interval_s) {}
+    : out_(out), terminal_(::isatty(::fileno(out)) != 0), interval_(plain_interval_s) {
+  if (const char* env = std::getenv("SLOWFEAT_PROGRESS_INTERVAL")) {
+    const double v = std::strtod(env, nullptr);
+    if (v >= 0) interval_ = v;
+  }
+}
+
+void ProgressLine::clear_block() {
+  if (block_lines_ > 1) std::fprintf(out_, "\033[%dF", block_lines_ - 1);
+  if (block_lines_ > 0 || open_) std::fprintf(out_, "\r\033[J");
+  block_lines_ = 0;
+  open_ = false;
+}
+
+void ProgressLine::update_block(const std::string& text, bool force) {
+  if (!terminal_) {
+    update(text, force);
+    return;
+  }
+  clear_block();
+  std::fputs(text.c_str(), out_);
+  std::fflush(out_);
+  block_lines_ = 1;
+  for (char c : text) block_lines_ += c == '\n';
+  open_ = true;
+}
 
 ProgressLine::~ProgressLine() { finish(); }
 
 void ProgressLine::update(const std::string& text, bool force) {
   const auto now = std::chrono::steady_clock::now();
   if (terminal_) {
-    std::fprintf(out_, "\r\033[K%s", text.c_str());
+    clear_block();
+    std::fprintf(out_, "%s", text.c_str());
     std::fflush(out_);
     open_ = true;
+    block_lines_ = 1;
     return;
   }
   if (!force && printed_ && std::chrono::duration<double>(now - last_).count() < interval_) return;
@@ -28,8 +56,7 @@ void ProgressLine::update(const std::string& text, bool force) {
 }
 
 void ProgressLine::message(const std::string& text) {
-  if (open_) std::fprintf(out_, "\r\033[K");
-  open_ = false;
+  if (terminal_) clear_block();
   std::fprintf(out_, "%s\n", text.c_str());
   std::fflush(out_);
 }
@@ -40,6 +67,7 @@ void ProgressLine::finish() {
     std::fflush(out_);
   }
   open_ = false;
+  block_lines_ = 0;
 }
 
 std::string format_duration(double seconds) {

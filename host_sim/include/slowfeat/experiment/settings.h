@@ -37,6 +37,8 @@ class Settings {
   nlohmann::json to_json() const;
   // "key  doc  (range)" lines, for --help texts and docs.
   std::string describe() const;
+  // Appends every field of `other` (tables of parts make the table of the whole).
+  void append(const Settings& other) { fields_.insert(fields_.end(), other.fields_.begin(), other.fields_.end()); }
 
  private:
   struct Field {

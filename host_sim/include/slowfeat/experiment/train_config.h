@@ -56,8 +56,9 @@ struct TrainConfig {
   rl::DqnConfig resolved_dqn() const;
 };
 
-// The table of every field (the JSON keys of run.json).
-Settings settings_of(TrainConfig& config);
+// The table of every field (the JSON keys of run.json), each key prefixed with `prefix`
+// (an experiment profile holds two: "source." and "target.").
+Settings settings_of(TrainConfig& config, const std::string& prefix = "");
 // Checks what single fields cannot (e.g. the replay capacity against the batch); throws
 // std::invalid_argument naming the keys.
 void validate(const TrainConfig& config, const std::string& what);

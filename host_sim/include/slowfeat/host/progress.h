@@ -1,5 +1,7 @@
-// Progress output of long runs: on a terminal one line refreshed in place; otherwise (a log
-// file, CI, a pipe) plain lines at most every `plain_interval` seconds, so logs stay short.
+// Progress output of long runs: on a terminal one line (or block of lines) refreshed in
+// place; otherwise (a log file, CI, a pipe) plain lines at most every `plain_interval`
+// seconds, so logs stay short. SLOWFEAT_PROGRESS_INTERVAL (seconds) overrides the interval
+// (the job runner sets it, to read its jobs' progress from their logs).
 #pragma once
 
 #include <chrono>
@@ -15,6 +17,8 @@ class ProgressLine {
   ~ProgressLine();
   // Shows `text` (refreshes on a terminal; printed when the interval passed, or `force`).
   void update(const std::string& text, bool force = false);
+  // The same for several lines ("\n"-separated) refreshed together.
+  void update_block(const std::string& text, bool force = false);
   // A normal line of output that must not be overwritten by the next update.
   void message(const std::string& text);
   // Ends the refreshed line (a newline on a terminal).
@@ -24,7 +28,9 @@ class ProgressLine {
  private:
   std::FILE* out_;
   bool terminal_;
+  void clear_block();
   bool open_ = false;  // a refreshed line is on screen
+  int block_lines_ = 0;  // lines of the refreshed block on screen (terminal)
   double interval_;
   std::chrono::steady_clock::time_point last_{};
   bool printed_ = false;

@@ -1,0 +1,56 @@
+// `slowfeat plan`: writes the experiment's job list without running it, for GNU parallel
+// (RUN_ROOT/plan/run_parallel.sh) or a Slurm cluster (RUN_ROOT/plan/slurm.sh).
+//   slowfeat plan --profile quick|paper [--config F] [--set k=v ...] [--seeds K] --out RUN_ROOT
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.h"
+#include "profile_options.h"
+#include "slowfeat/experiment/plan.h"
+#include "slowfeat/experiment/run_dir.h"
+
+namespace sf {
+namespace app {
+
+void add_plan_command(CLI::App& app, ExitStatus&) {
+  auto o = std::make_shared<ProfileOptions>();
+  auto program = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("plan", "Write the experiment's job list (GNU parallel, Slurm) without running it");
+  add_profile_options(cmd, *o);
+  cmd->add_option("--program", *program, "slowfeat executable the job lines call (default: this one)");
+  cmd->callback([o, program] {
+    experiment::ExperimentProfile p = resolve_profile(*o);
+    if (o->list) {
+      std::printf("settings of profile %s:\n%s", p.name.c_str(), experiment::settings_of(p).describe().c_str());
+      return;
+    }
+    if (o->out.empty()) throw UsageError("--out RUN_ROOT is required");
+    const std::string root = std::filesystem::absolute(o->out).lexically_normal().string();
+    experiment::RunDir dir(root);
+    std::error_code ec;
+    if (std::filesystem::exists(root, ec) && !std::filesystem::is_empty(root, ec) && !dir.has_manifest())
+      throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
+    dir.create_and_lock();
+    const nlohmann::json config = experiment::to_json(p);
+    if (dir.has_manifest())
+      dir.check_same_job("experiment", config, dir.read_manifest()["config"]);
+    else
+      dir.write_manifest("experiment", config);
+    const std::vector<experiment::Job> plan = experiment::plan_jobs(p, root);
+    experiment::write_plan(p, plan, root, program->empty() ? self_program() : *program);
+    uint32_t stages = 0;
+    for (const experiment::Job& j : plan) stages = std::max(stages, j.stage + 1);
+    std::printf(
+        "plan: profile %s, %zu jobs in %u stages -> %s/plan/\n"
+        "  jobs.tsv          one line per job: id, stage, dependencies, command\n"
+        "  stage-K.txt       the command lines of stage K (independent of each other)\n"
+        "  run_parallel.sh   GNU parallel, stage after stage:  %s/plan/run_parallel.sh [JOBS]\n"
+        "  slurm.sh          one Slurm job array per stage:    %s/plan/slurm.sh [sbatch options]\n"
+        "every job is idempotent: re-running a line skips finished work and resumes the rest\n",
+        p.name.c_str(), plan.size(), stages, root.c_str(), root.c_str(), root.c_str());
+  });
+}
+
+}  // namespace app
+}  // namespace sf

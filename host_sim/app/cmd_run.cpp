@@ -1,0 +1,72 @@
+// `slowfeat run`: the whole protocol of SPEC sections 4-7 (experiment/plan.h,
+// experiment/job_runner.h) as one resumable command.
+//   slowfeat run --profile quick|paper [--config F] [--set k=v ...] [--jobs N] [--seeds K] --out RUN_ROOT
+// Re-running the same command resumes: finished jobs are skipped, unfinished ones continue
+// from their last checkpoint. A RUN_ROOT made with other settings is refused.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "commands.h"
+#include "profile_options.h"
+#include "signals.h"
+#include "slowfeat/experiment/job_runner.h"
+#include "slowfeat/experiment/plan.h"
+#include "slowfeat/experiment/run_dir.h"
+
+namespace sf {
+namespace app {
+
+void add_run_command(CLI::App& app, ExitStatus& exit) {
+  auto o = std::make_shared<ProfileOptions>();
+  auto jobs = std::make_shared<uint32_t>(std::max(1u, std::thread::hardware_concurrency()));
+  CLI::App* cmd = app.add_subcommand("run", "Run the whole experiment: source, features, transfer grid, analysis, report");
+  add_profile_options(cmd, *o);
+  cmd->add_option("--jobs", *jobs, "jobs run at a time (default: the number of cores)")->check(CLI::Range(1u, 256u));
+  cmd->callback([o, jobs, &exit] {
+    experiment::ExperimentProfile p = resolve_profile(*o);
+    if (o->list) {
+      std::printf("settings of profile %s:\n%s", p.name.c_str(), experiment::settings_of(p).describe().c_str());
+      return;
+    }
+    if (o->out.empty()) throw UsageError("--out RUN_ROOT is required");
+    const std::string root = std::filesystem::absolute(o->out).lexically_normal().string();
+    experiment::RunDir dir(root);
+    std::error_code ec;
+    if (std::filesystem::exists(root, ec) && !std::filesystem::is_empty(root, ec) && !dir.has_manifest())
+      throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
+    dir.create_and_lock();
+    const nlohmann::json config = experiment::to_json(p);
+    if (dir.has_manifest())
+      dir.check_same_job("experiment", config, dir.read_manifest()["config"]);
+    else
+      dir.write_manifest("experiment", config);
+    const std::vector<experiment::Job> plan = experiment::plan_jobs(p, root);
+    const std::string program = self_program();
+    experiment::write_plan(p, plan, root, program);
+    std::printf("run: profile %s, %zu jobs, %u at a time; plan: %s/plan/jobs.tsv, logs: %s/logs/\n", p.name.c_str(),
+                plan.size(), *jobs, root.c_str(), root.c_str());
+    experiment::RunnerOptions ro;
+    ro.program = program;
+    ro.jobs = *jobs;
+    const experiment::RunnerResult r = experiment::run_jobs(plan, root, ro, &install_stop_signals());
+    if (r.interrupted) {
+      std::printf("run: interrupted; running jobs saved their state. Run the same command to continue.\n");
+      exit.code = stop_signal_exit_code();
+      return;
+    }
+    if (r.failed || r.blocked) {
+      std::fprintf(stderr, "slowfeat: error: %u job(s) failed, %u skipped because of them:\n", r.failed, r.blocked);
+      for (const std::string& f : r.failures) std::fprintf(stderr, "  %s\n", f.c_str());
+      std::fprintf(stderr, "fix the cause and run the same command again: finished jobs are kept\n");
+      exit.code = 1;
+      return;
+    }
+    std::printf("run: all %zu jobs done (%u now, %u before). Report: %s/report.md\n", plan.size(), r.done,
+                r.skipped_done, root.c_str());
+  });
+}
+
+}  // namespace app
+}  // namespace sf

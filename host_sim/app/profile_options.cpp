@@ -1,0 +1,46 @@
+#include "profile_options.h"
+
+#include <filesystem>
+
+#include "commands.h"
+#include "slowfeat/host/files.h"
+
+namespace sf {
+namespace app {
+
+void add_profile_options(CLI::App* cmd, ProfileOptions& o) {
+  cmd->add_option("--profile", o.profile, "quick (every figure in <= 30 min on 2 cores) | paper (the paper's protocol)")
+      ->capture_default_str();
+  cmd->add_option("--config", o.config_file, "settings file (JSON, keys as --list-settings shows)");
+  cmd->add_option("--set", o.sets, "override a setting: key=value (e.g. grid.configs=20,50,100)");
+  cmd->add_option("--seeds", o.seeds, "training seeds per (mode, N) (= grid.seeds)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--out", o.out, "run root directory");
+  cmd->add_flag("--list-settings", o.list, "print every setting of the profile with its value and range");
+}
+
+experiment::ExperimentProfile resolve_profile(const ProfileOptions& o) {
+  try {
+    experiment::ExperimentProfile p = experiment::named_profile(o.profile);
+    experiment::Settings s = experiment::settings_of(p);
+    if (!o.config_file.empty()) {
+      const std::vector<uint8_t> bytes = host::read_file(o.config_file);
+      nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+      if (j.is_discarded()) throw UsageError(o.config_file + ": not valid JSON");
+      if (j.contains("format") && j.contains("config")) j = j["config"];  // a run root's run.json
+      if (j.contains("profile") && j["profile"] != o.profile)
+        throw UsageError(o.config_file + " is for profile " + j["profile"].dump() + ", --profile is " + o.profile);
+      s.apply(j, o.config_file);
+    }
+    for (const std::string& a : o.sets) s.apply_assignment(a, "--set");
+    if (o.seeds) p.seeds = o.seeds;
+    experiment::validate(p, "settings");
+    return p;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+std::string self_program() { return std::filesystem::canonical("/proc/self/exe").string(); }
+
+}  // namespace app
+}  // namespace sf

@@ -1,0 +1,30 @@
+// The options `slowfeat run` and `slowfeat plan` share: a named profile, a settings file,
+// overrides, seeds; resolved to an ExperimentProfile (usage errors name the flag and key).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "slowfeat/experiment/profile.h"
+
+namespace sf {
+namespace app {
+
+struct ProfileOptions {
+  std::string profile = "quick";
+  std::string config_file;
+  std::vector<std::string> sets;
+  uint32_t seeds = 0;  // 0: the profile's
+  std::string out;
+  bool list = false;
+};
+
+void add_profile_options(CLI::App* cmd, ProfileOptions& o);
+experiment::ExperimentProfile resolve_profile(const ProfileOptions& o);
+// The absolute path of the running slowfeat executable (the jobs' program).
+std::string self_program();
+
+}  // namespace app
+}  // namespace sf

@@ -1,0 +1,44 @@
+// ExperimentProfile: the whole protocol of SPEC sections 4-7 as settings: the source run,
+// the activation dataset, the projections, the grid of transfer runs (mode x N x seed) and
+// their evaluation, the analysis. Two named profiles (quick, paper) fill the defaults; any key
+// can be overridden (--config file, --set key=value), and the resolved profile is the run
+// root's identity.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "slowfeat/experiment/settings.h"
+#include "slowfeat/experiment/train_config.h"
+
+namespace sf {
+namespace experiment {
+
+struct ExperimentProfile {
+  std::string name = "paper";
+  TrainConfig source;              // the primary task, a fresh configuration every episode
+  TrainConfig target;              // the secondary task; configs, seed and transfer per job
+  uint32_t collect_episodes = 100; // SPEC section 4
+  uint32_t k = 100;                // transferred PCA / SFA / IncSFA features
+  std::string modes = "none,full,pca,sfa,incsfa";
+  std::string configs = "20,50,100,200";  // N of the secondary task's training sets
+  uint32_t seeds = 3;              // training seeds of every (mode, N)
+  uint32_t heatmap_grid = 16;      // cells per side of the heatmaps
+  uint32_t heatmap_layouts = 24;   // goal / obstacle layouts averaged per cell
+
+  std::vector<std::string> mode_list() const;
+  std::vector<uint32_t> config_list() const;
+};
+
+// "quick" or "paper" (throws std::invalid_argument otherwise).
+ExperimentProfile named_profile(const std::string& name);
+Settings settings_of(ExperimentProfile& profile);
+void validate(const ExperimentProfile& profile, const std::string& what);
+nlohmann::json to_json(const ExperimentProfile& profile);
+ExperimentProfile profile_from_json(const nlohmann::json& value, const std::string& what);
+
+}  // namespace experiment
+}  // namespace sf

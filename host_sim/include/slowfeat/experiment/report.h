@@ -1,0 +1,31 @@
+// Report: the paper's results section from one or more run roots (seeds run on different
+// machines merge): the transfer statistics (mean % path covered per mode and N, Welch's
+// t-test between every pair of modes per N, over the pooled test results as the paper does
+// and over seed means when there are several seeds), the figures (tools/plot/report_figures.py)
+// and RUN_ROOT/report.md with our numbers beside the paper's.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace sf {
+namespace experiment {
+
+// The statistics of merged runs (`runs` as in analysis.json).
+nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector<std::string>& modes,
+                                   const std::vector<uint32_t>& configs);
+
+struct ReportOutcome {
+  std::string report;                  // path of report.md
+  std::vector<std::string> figures;    // PNG files written
+  std::vector<std::string> warnings;
+};
+
+// Reads ROOT/analysis/analysis.json of every root; writes into `out_root` (the first root if
+// empty): analysis/statistics.json, analysis/fig_*.png and report.md.
+ReportOutcome write_report(const std::vector<std::string>& roots, const std::string& out_root);
+
+}  // namespace experiment
+}  // namespace sf

@@ -1,0 +1,388 @@
+#include "slowfeat/experiment/analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <type_traits>
+#include <stdexcept>
+#include <vector>
+
+#include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/protocol.h"
+#include "slowfeat/experiment/run_dir.h"
+#include "slowfeat/experiment/seeds.h"
+#include "slowfeat/experiment/source_features.h"
+#include "slowfeat/experiment/statistics.h"
+#include "slowfeat/experiment/transfer.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/npy.h"
+#include "slowfeat/sim/config_sampler.h"
+#include "slowfeat/sim/geometry.h"
+#include "slowfeat/sim/rasterizer.h"
+#include "slowfeat/sim/ur10_kinematics.h"
+
+namespace fs = std::filesystem;
+
+namespace sf {
+namespace experiment {
+
+const char* const kHighLevelFeatures[9] = {"joint 1", "joint 2", "joint 3", "joint 4", "joint 5",
+                                           "joint 6", "D(tip, goal)", "D(tip, obstacle)", "path blocked"};
+
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  const std::vector<uint8_t> b = host::read_file(path);
+  nlohmann::json j = nlohmann::json::parse(b.begin(), b.end(), nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
+  return j;
+}
+
+template <typename T>
+std::vector<T> npy_vector(const std::string& path, size_t expect_rows, size_t cols) {
+  const host::NpyArray a = host::read_npy(path);
+  size_t n = 1;
+  for (size_t d : a.shape) n *= d;
+  if (a.shape.empty() || a.shape[0] != expect_rows || n != expect_rows * cols)
+    throw std::runtime_error(path + ": expected " + std::to_string(expect_rows) + " x " + std::to_string(cols) +
+                             " values");
+  if (std::is_same<T, uint8_t>::value && a.descr == "|b1") {  // bool arrays: one byte, 0 or 1
+    const uint8_t* p = a.bytes.data();
+    return std::vector<T>(p, p + n);
+  }
+  const T* p = a.data<T>(path);
+  return std::vector<T>(p, p + n);
+}
+
+std::vector<double> series(const std::vector<ResultSummary>& rs, double (ResultSummary::*m)[3], int g) {
+  std::vector<double> out;
+  for (const ResultSummary& r : rs) out.push_back((r.*m)[g]);
+  return out;
+}
+
+nlohmann::json results_json(const PolicyResults& p) {
+  return {{"test_path", series(p.test, &ResultSummary::path_pct, 0)},
+          {"test_path_blocked", series(p.test, &ResultSummary::path_pct, 1)},
+          {"test_path_free", series(p.test, &ResultSummary::path_pct, 2)},
+          {"test_success", series(p.test, &ResultSummary::success_pct, 0)},
+          {"test_success_blocked", series(p.test, &ResultSummary::success_pct, 1)},
+          {"test_success_free", series(p.test, &ResultSummary::success_pct, 2)},
+          {"test_stuck", series(p.test, &ResultSummary::stuck_pct, 0)}};
+}
+
+PolicyResults cached_results(const std::string& path) { return policy_results_from_json(read_json(path).at("results")); }
+
+// Transfer runs: RUN_ROOT/targets/*/ with a finished evaluation.
+nlohmann::json transfer_runs(const std::string& root, nlohmann::json* reference) {
+  nlohmann::json runs = nlohmann::json::array();
+  std::vector<fs::path> dirs;
+  std::error_code ec;
+  if (fs::is_directory(root + "/targets", ec))
+    for (const fs::directory_entry& e : fs::directory_iterator(root + "/targets")) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end());
+  for (const fs::path& d : dirs) {
+    RunDir dir(d.string());
+    if (!dir.has_manifest() || !dir.exists("evaluation.json")) continue;
+    const nlohmann::json m = dir.read_manifest(), ev = read_json(dir.file("evaluation.json"));
+    const nlohmann::json& c = m["config"];
+    char best[64];
+    std::snprintf(best, sizeof(best), "evaluation/episode-%06u.json", ev["best_episode"].get<unsigned>());
+    nlohmann::json r = results_json(cached_results(dir.file(best)));
+    r["dir"] = "targets/" + d.filename().string();
+    r["mode"] = c["transfer"]["mode"];
+    r["N"] = c["configs"];
+    r["seed"] = c["seed"];
+    r["k"] = m.contains("transfer_inputs") ? m["transfer_inputs"]["k"] : nlohmann::json(0);
+    r["best_episode"] = ev["best_episode"];
+    r["curve"] = nlohmann::json::array();
+    for (const nlohmann::json& cp : ev["checkpoints"])
+      r["curve"].push_back({{"episode", cp["episode"]},
+                            {"test_path_mean", cp["test"]["all"]["path_pct"]["mean"]},
+                            {"test_path_std", cp["test"]["all"]["path_pct"]["std"]},
+                            {"validation_path_mean", cp["validation"]["all"]["path_pct"]["mean"]}});
+    if (reference->is_null())
+      for (const char* name : {"random", "scripted"})
+        (*reference)[name] = results_json(cached_results(dir.file(std::string("evaluation/reference-") + name + ".json")));
+    runs.push_back(r);
+  }
+  return runs;
+}
+
+}  // namespace
+
+nlohmann::json correlation_table(const std::vector<float>& units, size_t rows, size_t n, const std::vector<double>& joints,
+                                 const std::vector<double>& d_goal, const std::vector<double>& d_obstacle,
+                                 const std::vector<uint8_t>& blocked) {
+  // Features as double columns.
+  std::vector<std::vector<double>> f(9, std::vector<double>(rows));
+  for (size_t t = 0; t < rows; ++t) {
+    for (int j = 0; j < 6; ++j) f[static_cast<size_t>(j)][t] = joints[t * 6 + static_cast<size_t>(j)];
+    f[6][t] = d_goal[t];
+    f[7][t] = d_obstacle[t];
+    f[8][t] = blocked[t] ? 1.0 : 0.0;
+  }
+  std::vector<double> u(rows);
+  nlohmann::json table = nlohmann::json::array();
+  std::vector<std::vector<double>> r(9, std::vector<double>(n));
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t t = 0; t < rows; ++t) u[t] = units[t * n + k];
+    for (size_t j = 0; j < 9; ++j) r[j][k] = pearson(u.data(), f[j].data(), rows);
+  }
+  for (size_t j = 0; j < 9; ++j) {
+    nlohmann::json e = {{"feature", kHighLevelFeatures[j]}};
+    const double sd = sample_std(f[j]);
+    if (!(sd > 1e-12)) {
+      e["undefined"] = std::string(kHighLevelFeatures[j]) +
+                       " is constant over the dataset (" + std::to_string(f[j].empty() ? 0.0 : f[j][0]) +
+                       "): its correlation with any unit is undefined" +
+                       (j == 4 ? " (the twin keeps the tool pointing down, theta5 = -pi/2; the paper's simulator moved it)"
+                               : "");
+      table.push_back(e);
+      continue;
+    }
+    double best = -1.0;
+    size_t at = 0, defined = 0;
+    std::vector<double> abs_sorted;
+    for (size_t k = 0; k < n; ++k) {
+      if (std::isnan(r[j][k])) continue;
+      ++defined;
+      abs_sorted.push_back(std::fabs(r[j][k]));
+      if (std::fabs(r[j][k]) > best) best = std::fabs(r[j][k]), at = k;
+    }
+    std::sort(abs_sorted.begin(), abs_sorted.end(), std::greater<double>());
+    e["max_abs_r"] = best;
+    e["r"] = r[j][at];
+    e["unit"] = at + 1;  // 1-based, as the paper counts units
+    e["units_defined"] = defined;
+    e["units_constant"] = n - defined;
+    e["abs_sorted"] = abs_sorted;
+    table.push_back(e);
+  }
+  return table;
+}
+
+namespace {
+
+// The sweeps of SPEC section 6's heatmaps. Units: the first `first` SFA and PCA outputs and
+// two full-layer neurons.
+nlohmann::json heatmaps(const std::string& root, const nlohmann::json& correlations, uint32_t grid, uint32_t layouts,
+                        sim::Task task, host::ProgressLine* progress) {
+  const std::string model = resolve_source_model(root + "/source");
+  constexpr uint32_t kBatch = 64;
+  SourceFeatures source(model, "", kBatch);
+  struct Space {
+    std::string name;
+    std::vector<uint8_t> memory;
+    features::Projection p;
+  };
+  std::vector<Space> spaces;
+  for (const char* name : {"sfa", "pca"}) {
+    const std::string path = root + "/features/" + name + "/projection.sfb";
+    if (!fs::exists(path)) continue;
+    Space s;
+    s.name = name;
+    s.p = read_projection(path, &s.memory);
+    spaces.push_back(std::move(s));
+  }
+  const uint32_t first = 20;
+  // Full-layer neurons with max |r| against D(tip, goal) and D(tip, obstacle).
+  uint32_t neuron[2] = {0, 0};
+  for (const nlohmann::json& e : correlations["full"]["table"]) {
+    if (!e.contains("unit")) continue;
+    if (e["feature"] == "D(tip, goal)") neuron[0] = e["unit"].get<uint32_t>() - 1;
+    if (e["feature"] == "D(tip, obstacle)") neuron[1] = e["unit"].get<uint32_t>() - 1;
+  }
+  const uint32_t per_space = first, n_units = static_cast<uint32_t>(spaces.size()) * per_space + 2;
+  const size_t cells = static_cast<size_t>(grid) * grid;
+  const char* const maps[3] = {"tip", "rel_goal", "rel_obstacle"};
+  std::vector<double> sums(3 * n_units * cells, 0.0);
+  std::vector<uint32_t> counts(3 * cells, 0);
+  Pcg32 layout_rng(0x4ea7, 1);
+  std::vector<sim::Config> lay = sim::sample_configs(task, layouts, layout_rng);
+  Pcg32 rng(0x4ea7, 2);
+  const double hx = sim::kTableHalfX, hy = sim::kTableHalfY, r = sim::kTipRadius;
+  std::vector<sim::Frame> frames(kBatch);
+  std::vector<const uint8_t*> ptrs(kBatch);
+  std::vector<size_t> slot(kBatch);  // map * cells + cell
+  uint32_t pending = 0;
+  auto flush = [&] {
+    if (!pending) return;
+    std::vector<float> out(static_cast<size_t>(pending) * source.k());
+    source.compute(ptrs.data(), pending, out.data());
+    std::vector<float> y;
+    for (uint32_t i = 0; i < pending; ++i) {
+      const float* h = source.hidden() + static_cast<size_t>(i) * source.k();
+      const size_t map = slot[i] / cells, cell = slot[i] % cells;
+      uint32_t u = 0;
+      for (const Space& s : spaces) {
+        y.resize(s.p.output_dim);
+        s.p.apply(h, y.data());
+        for (uint32_t k = 0; k < per_space && k < s.p.output_dim; ++k, ++u)
+          sums[(map * n_units + u) * cells + cell] += y[k];
+        for (uint32_t k = s.p.output_dim; k < per_space; ++k) ++u;
+      }
+      sums[(map * n_units + u) * cells + cell] += h[neuron[0]];
+      sums[(map * n_units + u + 1) * cells + cell] += h[neuron[1]];
+      ++counts[map * cells + cell];
+    }
+    pending = 0;
+  };
+  sim::Rasterizer raster;
+  auto render = [&](size_t map, size_t cell, sim::Vec2 tip, sim::Vec2 goal, const sim::ObstacleShape& obstacle,
+                    const sim::Config& c) {
+    sim::DynamicScene scene;
+    scene.tip = tip;
+    scene.distractors = c.distractor_position;
+    for (sim::Rgb& col : scene.distractor_colours) col = sim::Rgb{128, 0, 128};
+    if (!sim::ur10_inverse_tool_down(tip, &scene.joints).is_ok()) return;
+    raster.set_static_scene(obstacle, goal);
+    raster.render(scene, &frames[pending]);
+    ptrs[pending] = frames[pending].data();
+    slot[pending] = map * cells + cell;
+    if (++pending == kBatch) flush();
+  };
+  auto on_table = [&](sim::Vec2 p, double margin) {
+    return std::fabs(p.x) <= hx - margin && std::fabs(p.y) <= hy - margin;
+  };
+  for (uint32_t l = 0; l < layouts; ++l) {
+    const sim::Config& c = lay[l];
+    const sim::ObstacleShape obstacle = sim::make_obstacle(task, c.obstacle_position, c.obstacle_angle);
+    for (size_t cell = 0; cell < cells; ++cell) {
+      const double fx = (static_cast<double>(cell % grid) + 0.5) / grid, fy = (static_cast<double>(cell / grid) + 0.5) / grid;
+      // Row 0 is the far edge (+y), as in the camera image.
+      const sim::Vec2 tip{-hx + 2 * hx * fx, hy - 2 * hy * fy};
+      if (on_table(tip, r) && !sim::disc_intersects(tip, r, obstacle)) render(0, cell, tip, c.goal, obstacle, c);
+      const sim::Vec2 offset{-0.5 + fx, 0.5 - fy};
+      for (int attempt = 0; attempt < 20; ++attempt) {  // a tip with tip + offset on the table
+        const sim::Vec2 t{rng.uniform_double(-hx + r, hx - r), rng.uniform_double(-hy + r, hy - r)};
+        if (!on_table(t + offset, sim::kGoalRadius) || sim::disc_intersects(t, r, obstacle)) continue;
+        render(1, cell, t, t + offset, obstacle, c);
+        break;
+      }
+      for (int attempt = 0; attempt < 20; ++attempt) {  // the obstacle's centroid at tip + offset
+        const sim::Vec2 t{rng.uniform_double(-hx + r, hx - r), rng.uniform_double(-hy + r, hy - r)};
+        if (!on_table(t + offset, 0.0)) continue;
+        const sim::ObstacleShape moved = sim::make_obstacle(task, t + offset, c.obstacle_angle);
+        if (sim::disc_intersects(t, r, moved)) continue;
+        render(2, cell, t, c.goal, moved, c);
+        break;
+      }
+    }
+    if (progress) {
+      char line[96];
+      std::snprintf(line, sizeof(line), "analyze: heatmap layouts %u/%u", l + 1, layouts);
+      progress->update(line);
+    }
+  }
+  flush();
+  nlohmann::json out = {{"grid", grid},
+                        {"layouts", layouts},
+                        {"units_per_projection", per_space},
+                        {"neurons", {{"D(tip, goal)", neuron[0] + 1}, {"D(tip, obstacle)", neuron[1] + 1}}},
+                        {"extent", {{"tip", {-hx, hx, -hy, hy}}, {"rel_goal", {-0.5, 0.5, -0.5, 0.5}},
+                                    {"rel_obstacle", {-0.5, 0.5, -0.5, 0.5}}}},
+                        {"files", nlohmann::json::object()}};
+  for (size_t map = 0; map < 3; ++map) {
+    uint32_t u = 0;
+    auto write = [&](const std::string& name, uint32_t count) {
+      std::vector<float> m(static_cast<size_t>(count) * cells, std::numeric_limits<float>::quiet_NaN());
+      for (uint32_t k = 0; k < count; ++k, ++u)
+        for (size_t cell = 0; cell < cells; ++cell) {
+          const uint32_t c = counts[map * cells + cell];
+          if (c) m[k * cells + cell] = static_cast<float>(sums[(map * n_units + u) * cells + cell] / c);
+        }
+      const std::string file = std::string("heatmap_") + maps[map] + "_" + name + ".npy";
+      host::write_npy<float>(root + "/analysis/" + file, {count, grid, grid}, m.data());
+      out["files"][maps[map]][name] = file;
+    };
+    for (const Space& s : spaces) write(s.name, per_space);
+    write("neurons", 2);
+    std::vector<int32_t> c(cells);
+    for (size_t cell = 0; cell < cells; ++cell) c[cell] = static_cast<int32_t>(counts[map * cells + cell]);
+    const std::string file = std::string("heatmap_") + maps[map] + "_samples.npy";
+    host::write_npy<int32_t>(root + "/analysis/" + file, {grid, grid}, c.data());
+    out["files"][maps[map]]["samples"] = file;
+  }
+  return out;
+}
+
+nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
+  const nn::CnnShape src = p.source.shape();
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::string& mode : p.mode_list()) {
+    const uint32_t k = mode == "none" ? 0 : mode == "full" ? src.hidden : p.k;
+    const nn::CnnShape target = nn::with_extra(p.target.shape(), k);
+    const uint64_t head = static_cast<uint64_t>(target.actions) * target.head_in();
+    const uint64_t map_params = mode == "none" ? 0 : mode == "full" ? 0 : static_cast<uint64_t>(k) * src.hidden + src.hidden;
+    const uint64_t map_macs = mode == "none" || mode == "full" ? 0 : static_cast<uint64_t>(k) * src.hidden;
+    const uint64_t source_macs = mode == "none" ? 0 : src.macs_per_frame() - static_cast<uint64_t>(src.actions) * src.head_in();
+    out.push_back({{"mode", mode},
+                   {"k", k},
+                   {"last_layer_inputs", target.head_in()},
+                   {"last_layer_params", head + target.actions},
+                   {"last_layer_bytes_f32", 4 * (head + target.actions)},
+                   {"last_layer_macs", head},
+                   {"transfer_map_params", map_params},
+                   {"transfer_map_bytes_f32", 4 * map_params},
+                   {"transfer_map_macs", map_macs},
+                   {"frozen_source_macs", source_macs},
+                   {"network_params", target.param_count()}});
+  }
+  (void)root;
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progress) {
+  RunDir dir(root);
+  const nlohmann::json manifest = dir.read_manifest();
+  if (manifest.value("stage", "") != "experiment")
+    throw std::runtime_error(root + " is not a run root of slowfeat run/plan (stage '" + manifest.value("stage", "") + "')");
+  const ExperimentProfile profile = profile_from_json(manifest["config"], root + "/run.json");
+  enable_flush_to_zero();
+  host::make_directories(root + "/analysis");
+  nlohmann::json a = {{"format", "slowfeat.analysis"}, {"version", 1}, {"profile", manifest["config"]}};
+  nlohmann::json reference;
+  a["runs"] = transfer_runs(root, &reference);
+  a["reference"] = reference;
+  if (dir.exists("source/evaluation.json")) {
+    const nlohmann::json ev = read_json(root + "/source/evaluation.json");
+    a["source"] = {{"best_episode", ev["best_episode"]}, {"test", ev["test"]}, {"reference", ev["reference"]},
+                   {"curve", ev["checkpoints"]}};
+  }
+  // Correlations over the activation dataset.
+  if (dir.exists("collect/collect.json")) {
+    const nlohmann::json cj = read_json(root + "/collect/collect.json");
+    const size_t rows = cj["rows"].get<size_t>(), h = cj["hidden_units"].get<size_t>();
+    const std::string c = root + "/collect/";
+    const std::vector<float> hidden = npy_vector<float>(c + "hidden.npy", rows, h);
+    const std::vector<double> joints = npy_vector<double>(c + "joints.npy", rows, 6);
+    const std::vector<double> dg = npy_vector<double>(c + "d_tip_goal.npy", rows, 1);
+    const std::vector<double> dob = npy_vector<double>(c + "d_tip_obstacle.npy", rows, 1);
+    const std::vector<uint8_t> blocked = npy_vector<uint8_t>(c + "path_blocked.npy", rows, 1);
+    a["collect"] = cj;
+    nlohmann::json corr;
+    corr["full"] = {{"units", h}, {"table", correlation_table(hidden, rows, h, joints, dg, dob, blocked)}};
+    for (const char* m : {"pca", "sfa", "incsfa"}) {
+      const std::string f = root + "/features/" + m + "/features.npy";
+      if (!fs::exists(f)) continue;
+      const host::NpyArray arr = host::read_npy(f);
+      if (arr.shape.size() != 2 || arr.shape[0] != rows) throw std::runtime_error(f + ": not " + std::to_string(rows) + " rows");
+      const size_t k = arr.shape[1];
+      const float* p = arr.data<float>(f);
+      corr[m] = {{"units", k}, {"table", correlation_table(std::vector<float>(p, p + rows * k), rows, k, joints, dg, dob, blocked)}};
+    }
+    a["correlations"] = corr;
+    if (dir.exists("source/evaluation.json"))
+      a["heatmaps"] = heatmaps(root, corr, profile.heatmap_grid, profile.heatmap_layouts, profile.source.task_enum(), progress);
+  }
+  a["resources"] = resources(profile, root);
+  host::write_text_atomic(root + "/analysis/analysis.json", a.dump(1) + "\n");
+  return a;
+}
+
+}  // namespace experiment
+}  // namespace sf

@@ -1,0 +1,182 @@
+#include "slowfeat/experiment/job_runner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "slowfeat/host/files.h"
+
+namespace sf {
+namespace experiment {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Running {
+  const Job* job;
+  pid_t pid;
+  Clock::time_point started;
+};
+
+// The last non-empty line of a job's log (its latest progress line).
+std::string last_line(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = size > 4096 ? size - 4096 : 0;
+  in.seekg(from);
+  std::string tail((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!tail.empty() && (tail.back() == '\n' || tail.back() == '\r')) tail.pop_back();
+  const size_t cut = tail.find_last_of("\r\n");
+  return cut == std::string::npos ? tail : tail.substr(cut + 1);
+}
+
+pid_t spawn(const std::string& program, const Job& job, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  // Child: output to the job's log, its own process group (a terminal's Ctrl-C reaches the
+  // runner only, which then asks each job to stop).
+  ::setpgid(0, 0);
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd >= 0) {
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+  }
+  ::setenv("SLOWFEAT_PROGRESS_INTERVAL", "5", 1);
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const std::string& a : job.args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(program.c_str(), argv.data());
+  std::fprintf(stderr, "cannot execute %s: %s\n", program.c_str(), std::strerror(errno));
+  ::_exit(127);
+}
+
+}  // namespace
+
+RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, const RunnerOptions& o,
+                      const std::atomic<int>* stop, std::FILE* out) {
+  RunnerResult result;
+  host::make_directories(root + "/jobs");
+  host::make_directories(root + "/logs");
+  auto marker = [&](const Job& j) { return root + "/jobs/" + j.id + ".done"; };
+  std::set<std::string> done, failed;
+  double total_cost = 0.0, done_cost = 0.0;
+  for (const Job& j : jobs) {
+    total_cost += j.cost;
+    if (std::filesystem::exists(marker(j))) {
+      done.insert(j.id);
+      done_cost += j.cost;
+      ++result.skipped_done;
+    }
+  }
+  std::vector<Running> running;
+  std::set<std::string> started;
+  const auto t0 = Clock::now();
+  double busy_cost_s = 0.0, finished_cost = 0.0;  // for the ETA: seconds per unit of cost
+  host::ProgressLine status(out, o.status_interval_s);
+  auto eta = [&]() -> std::string {
+    if (finished_cost <= 0.0) return "?";
+    const double per_unit = busy_cost_s / finished_cost;
+    return host::format_duration(per_unit * (total_cost - done_cost) / std::max(1u, o.jobs));
+  };
+  bool stopping = false;
+  auto draw = [&](bool force) {
+    char head[200];
+    std::snprintf(head, sizeof(head), "run: %zu/%zu jobs done, %zu running, %u failed, ETA %s", done.size(),
+                  jobs.size(), running.size(), result.failed, eta().c_str());
+    std::string text = head;
+    for (const Running& r : running) {
+      const double s = std::chrono::duration<double>(Clock::now() - r.started).count();
+      std::string line = last_line(root + "/logs/" + r.job->id + ".log");
+      if (line.size() > 110) line = line.substr(0, 110);
+      text += "\n  " + r.job->id + " (" + host::format_duration(s) + "): " + line;
+    }
+    status.update_block(text, force);
+  };
+  for (;;) {
+    if (!stopping && stop && stop->load()) {
+      stopping = true;
+      result.interrupted = true;
+      for (const Running& r : running) ::kill(r.pid, SIGINT);  // each job saves and exits
+    }
+    // Start what is ready.
+    while (!stopping && running.size() < o.jobs) {
+      const Job* next = nullptr;
+      for (const Job& j : jobs) {
+        if (done.count(j.id) || failed.count(j.id) || started.count(j.id)) continue;
+        bool ready = true, impossible = false;
+        for (const std::string& d : j.deps) {
+          ready = ready && done.count(d);
+          impossible = impossible || failed.count(d);
+        }
+        if (impossible) {
+          failed.insert(j.id);
+          ++result.blocked;
+          status.message("run: skipping " + j.id + ": a job it depends on failed");
+          continue;
+        }
+        if (ready) {
+          next = &j;
+          break;
+        }
+      }
+      if (!next) break;
+      started.insert(next->id);
+      const std::string log = root + "/logs/" + next->id + ".log";
+      running.push_back({next, spawn(o.program, *next, log), Clock::now()});
+      status.message("run: started " + next->id + " (log: " + log + ")");
+    }
+    if (running.empty()) break;
+    draw(false);
+    // Reap finished jobs.
+    int st = 0;
+    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      continue;
+    }
+    for (size_t i = 0; i < running.size(); ++i) {
+      if (running[i].pid != pid) continue;
+      const Job& j = *running[i].job;
+      const double secs = std::chrono::duration<double>(Clock::now() - running[i].started).count();
+      const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+      if (ok) {
+        host::write_text_atomic(marker(j), "done\n");
+        done.insert(j.id);
+        done_cost += j.cost;
+        finished_cost += j.cost;
+        busy_cost_s += secs;
+        ++result.done;
+        status.message("run: finished " + j.id + " in " + host::format_duration(secs));
+      } else if (!(stopping && WIFEXITED(st) && (WEXITSTATUS(st) == 130 || WEXITSTATUS(st) == 143))) {
+        failed.insert(j.id);
+        ++result.failed;
+        const std::string why = WIFEXITED(st) ? "exit status " + std::to_string(WEXITSTATUS(st))
+                                              : "signal " + std::to_string(WTERMSIG(st));
+        const std::string f = j.id + ": " + why + " (log: " + root + "/logs/" + j.id + ".log)";
+        result.failures.push_back(f);
+        status.message("run: FAILED " + f);
+      }
+      running.erase(running.begin() + static_cast<long>(i));
+      break;
+    }
+  }
+  draw(true);
+  status.finish();
+  (void)t0;
+  return result;
+}
+
+}  // namespace experiment
+}  // namespace sf

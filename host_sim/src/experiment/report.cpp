@@ -1,0 +1,377 @@
+#include "slowfeat/experiment/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "slowfeat/experiment/profile.h"
+#include "slowfeat/experiment/protocol.h"
+#include "slowfeat/experiment/statistics.h"
+#include "slowfeat/host/files.h"
+
+namespace fs = std::filesystem;
+
+namespace sf {
+namespace experiment {
+namespace {
+
+nlohmann::json read_json(const std::string& path) {
+  const std::vector<uint8_t> b = host::read_file(path);
+  nlohmann::json j = nlohmann::json::parse(b.begin(), b.end(), nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
+  return j;
+}
+
+std::vector<double> values(const nlohmann::json& j) { return j.get<std::vector<double>>(); }
+
+std::string fmt(double v, int digits = 1) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.*f", digits, v);
+  return b;
+}
+
+std::string fmt_p(double p) {
+  char b[32];
+  if (p < 0.001)
+    std::snprintf(b, sizeof(b), "%.1e", p);
+  else
+    std::snprintf(b, sizeof(b), "%.3f", p);
+  return b;
+}
+
+// The paper's numbers (Ahmetoglu et al.): Welch p of SFA vs full per N, and its table of
+// the max |r| per high-level feature (full / PCA / SFA, value and unit).
+const std::map<uint32_t, double> kPaperSfaVsFullP = {{50, 0.082}, {100, 0.022}, {200, 0.041}};
+struct PaperCorr {
+  const char* feature;
+  double full, pca, sfa;
+  int full_unit, pca_unit, sfa_unit;
+};
+const PaperCorr kPaperCorr[9] = {{"joint 1", 0.69, 0.74, 0.77, 297, 2, 1},
+                                 {"joint 2", 0.55, 0.49, 0.58, 249, 5, 3},
+                                 {"joint 3", 0.55, 0.50, 0.59, 249, 5, 3},
+                                 {"joint 4", 0.56, 0.52, 0.61, 249, 5, 3},
+                                 {"joint 5", 0.38, 0.20, 0.19, 471, 3, 2},
+                                 {"joint 6", 0.69, 0.74, 0.77, 297, 2, 1},
+                                 {"D(tip, goal)", 0.35, 0.26, 0.26, 303, 2, 2},
+                                 {"D(tip, obstacle)", 0.48, 0.47, 0.40, 147, 3, 3},
+                                 {"path blocked", 0.35, 0.38, 0.25, 147, 3, 2}};
+
+bool run_plot(const std::string& root, std::string* error) {
+  return run_plot_script("report_figures.py", {root}, error);
+}
+
+}  // namespace
+
+nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector<std::string>& modes,
+                                   const std::vector<uint32_t>& configs) {
+  nlohmann::json out = nlohmann::json::object();
+  for (uint32_t n : configs) {
+    nlohmann::json cell = nlohmann::json::object();
+    std::map<std::string, std::vector<double>> pooled, seed_means;
+    for (const std::string& m : modes) {
+      std::vector<double> pool, means, success, blocked, free_, curve_eps;
+      std::map<uint32_t, std::vector<double>> curve;  // episode -> per-seed test means
+      uint32_t seeds = 0;
+      for (const nlohmann::json& r : runs) {
+        if (r["mode"] != m || r["N"].get<uint32_t>() != n) continue;
+        ++seeds;
+        const std::vector<double> t = values(r["test_path"]);
+        pool.insert(pool.end(), t.begin(), t.end());
+        means.push_back(mean_of(t));
+        const std::vector<double> s = values(r["test_success"]), b = values(r["test_path_blocked"]),
+                                  f = values(r["test_path_free"]);
+        success.insert(success.end(), s.begin(), s.end());
+        blocked.insert(blocked.end(), b.begin(), b.end());
+        free_.insert(free_.end(), f.begin(), f.end());
+        for (const nlohmann::json& c : r["curve"]) curve[c["episode"].get<uint32_t>()].push_back(c["test_path_mean"].get<double>());
+      }
+      if (!seeds) continue;
+      nlohmann::json c = {{"seeds", seeds},
+                          {"results", pool.size()},
+                          {"path_mean", mean_of(pool)},
+                          {"path_std", sample_std(pool)},
+                          {"path_seed_means", means},
+                          {"path_seed_std", sample_std(means)},
+                          {"success_mean", mean_of(success)},
+                          {"path_blocked_mean", mean_of(blocked)},
+                          {"path_free_mean", mean_of(free_)}};
+      c["curve"] = nlohmann::json::array();
+      for (const auto& [ep, v] : curve) c["curve"].push_back({{"episode", ep}, {"mean", mean_of(v)}, {"seed_std", sample_std(v)}});
+      cell[m] = c;
+      pooled[m] = pool;
+      seed_means[m] = means;
+    }
+    nlohmann::json tests = nlohmann::json::array();
+    for (size_t i = 0; i < modes.size(); ++i)
+      for (size_t j = i + 1; j < modes.size(); ++j) {
+        const std::string& a = modes[i];
+        const std::string& b = modes[j];
+        if (!pooled.count(a) || !pooled.count(b)) continue;
+        const WelchResult w = welch_t_test(pooled[a], pooled[b]);
+        nlohmann::json t = {{"a", a}, {"b", b}, {"mean_a", mean_of(pooled[a])}, {"mean_b", mean_of(pooled[b])}};
+        if (w.defined) t["pooled"] = {{"t", w.t}, {"df", w.df}, {"p", w.p}};
+        const WelchResult s = welch_t_test(seed_means[a], seed_means[b]);
+        if (s.defined) t["seeds"] = {{"t", s.t}, {"df", s.df}, {"p", s.p}};
+        tests.push_back(t);
+      }
+    out[std::to_string(n)] = {{"modes", cell}, {"welch", tests}};
+  }
+  return out;
+}
+
+ReportOutcome write_report(const std::vector<std::string>& roots, const std::string& out_root_in) {
+  if (roots.empty()) throw std::invalid_argument("report: no run root given");
+  const std::string out_root = out_root_in.empty() ? roots[0] : out_root_in;
+  ReportOutcome outcome;
+  std::vector<nlohmann::json> analyses;
+  for (const std::string& r : roots) {
+    const std::string p = r + "/analysis/analysis.json";
+    if (!fs::exists(p)) throw std::runtime_error(r + ": no analysis/analysis.json (run slowfeat analyze " + r + " first)");
+    analyses.push_back(read_json(p));
+  }
+  const nlohmann::json& a0 = analyses[0];
+  // The roots must share the settings that make their runs comparable (the seeds may differ).
+  auto comparable = [](nlohmann::json p) {
+    p.erase("grid");
+    return p;
+  };
+  for (size_t i = 1; i < analyses.size(); ++i) {
+    const auto diff = differing_keys(comparable(a0["profile"]), comparable(analyses[i]["profile"]));
+    if (!diff.empty()) {
+      std::string m = roots[i] + " was run with other settings than " + roots[0] + ":";
+      for (const std::string& d : diff) m += "\n  " + d;
+      throw std::runtime_error(m);
+    }
+  }
+  // Merge runs; the same (mode, N, seed) twice is one run.
+  nlohmann::json runs = nlohmann::json::array();
+  std::set<std::string> seen;
+  for (size_t i = 0; i < analyses.size(); ++i)
+    for (nlohmann::json r : analyses[i]["runs"]) {
+      const std::string key = r["mode"].get<std::string>() + "/" + r["N"].dump() + "/" + r["seed"].dump();
+      if (!seen.insert(key).second) {
+        outcome.warnings.push_back(roots[i] + ": " + key + " appears in an earlier root too; the first one is used");
+        continue;
+      }
+      r["root"] = roots[i];
+      runs.push_back(r);
+    }
+  const ExperimentProfile profile = profile_from_json(a0["profile"], roots[0] + "/run.json");
+  std::vector<std::string> modes = profile.mode_list();
+  std::set<uint32_t> nset;
+  for (const nlohmann::json& r : runs) nset.insert(r["N"].get<uint32_t>());
+  const std::vector<uint32_t> configs(nset.begin(), nset.end());
+  const nlohmann::json stats = transfer_statistics(runs, modes, configs);
+  host::make_directories(out_root + "/analysis");
+  nlohmann::json sj = {{"format", "slowfeat.statistics"}, {"version", 1}, {"roots", roots},
+                       {"modes", modes},  {"configs", configs},          {"transfer", stats},
+                       {"reference", a0["reference"]}, {"runs", runs}};
+  host::write_text_atomic(out_root + "/analysis/statistics.json", sj.dump(1) + "\n");
+  if (out_root != roots[0]) {
+    // Figures read the first root's analysis (correlations, heatmaps) beside the merged statistics.
+    host::write_text_atomic(out_root + "/analysis/analysis.json", a0.dump(1) + "\n");
+    for (const fs::directory_entry& e : fs::directory_iterator(roots[0] + "/analysis"))
+      if (e.path().extension() == ".npy")
+        fs::copy_file(e.path(), out_root + "/analysis/" + e.path().filename().string(), fs::copy_options::overwrite_existing);
+  }
+  std::string error;
+  if (!run_plot(out_root, &error)) outcome.warnings.push_back("figures were not drawn: " + error);
+
+  auto ref_mean = [&](const char* name) {
+    return a0["reference"].is_null() ? NAN : mean_of(values(a0["reference"][name]["test_path"]));
+  };
+  std::ostringstream md;
+  md << "# slowfeat report: slow-feature skill transfer on the planar UR10 twin\n\n";
+  md << "Profile **" << profile.name << "** (" << roots.size() << " run root" << (roots.size() > 1 ? "s" : "") << ": ";
+  for (size_t i = 0; i < roots.size(); ++i) md << (i ? ", " : "") << "`" << roots[i] << "`";
+  md << "). Source: " << profile.source.episodes << " episodes on the primary task (a fresh configuration every "
+     << "episode); transfer runs: " << profile.target.episodes << " episodes on the secondary (L-shaped) task with N "
+     << "training configurations, " << profile.target.evaluation.test_results << " test results of "
+     << profile.target.evaluation.test_configs << " unseen configurations at the best of every "
+     << profile.target.checkpoint_every << "-episode checkpoint by " << profile.target.evaluation.validation_results
+     << " validation results (epsilon " << fmt(profile.target.dqn.eval_epsilon, 2) << "); k = " << profile.k
+     << " transferred PCA / SFA / IncSFA features; seeds per cell: " << profile.seeds << ".\n\n";
+  for (const std::string& w : outcome.warnings) md << "> warning: " << w << "\n\n";
+
+  md << "## Transfer performance (the paper's main figure)\n\n";
+  md << "![% path covered vs number of configurations](analysis/fig_transfer_vs_configs.png)\n\n";
+  md << "Test % of the path covered towards the goal, mean ± standard deviation over the pooled test results "
+        "(seeds x results); success rate and the blocked / free split beside it.\n\n| mode |";
+  for (uint32_t n : configs) md << " N = " << n << " |";
+  md << "\n| --- |";
+  for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
+  md << "\n";
+  for (const std::string& m : modes) {
+    md << "| " << m << " |";
+    for (uint32_t n : configs) {
+      const nlohmann::json& c = stats[std::to_string(n)]["modes"];
+      if (!c.contains(m)) {
+        md << " — |";
+        continue;
+      }
+      md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>()) << " (success "
+         << fmt(c[m]["success_mean"].get<double>()) << ", blocked " << fmt(c[m]["path_blocked_mean"].get<double>())
+         << " / free " << fmt(c[m]["path_free_mean"].get<double>()) << ") |";
+    }
+    md << "\n";
+  }
+  md << "| random policy |";
+  for (size_t i = 0; i < configs.size(); ++i) md << " " << fmt(ref_mean("random")) << " |";
+  md << "\n| scripted policy |";
+  for (size_t i = 0; i < configs.size(); ++i) md << " " << fmt(ref_mean("scripted")) << " |";
+  md << "\n\n";
+
+  md << "### Welch's t-test between modes\n\n"
+        "p-values (two-sided) over the pooled test results, as the paper computes them; in brackets over the "
+        "per-seed means when both sides have at least two seeds. The paper: SFA vs full p = 0.082 (N = 50), 0.022 "
+        "(N = 100), 0.041 (N = 200).\n\n| pair |";
+  for (uint32_t n : configs) md << " N = " << n << " |";
+  md << "\n| --- |";
+  for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
+  md << "\n";
+  for (size_t i = 0; i < modes.size(); ++i)
+    for (size_t j = i + 1; j < modes.size(); ++j) {
+      md << "| " << modes[i] << " vs " << modes[j] << " |";
+      for (uint32_t n : configs) {
+        std::string cellv = " — ";
+        for (const nlohmann::json& t : stats[std::to_string(n)]["welch"])
+          if (t["a"] == modes[i] && t["b"] == modes[j]) {
+            const double d = t["mean_a"].get<double>() - t["mean_b"].get<double>();
+            cellv = " " + (t.contains("pooled") ? fmt_p(t["pooled"]["p"].get<double>()) : std::string("n/a")) +
+                    (t.contains("seeds") ? " (" + fmt_p(t["seeds"]["p"].get<double>()) + ")" : std::string()) +
+                    " [" + (d >= 0 ? "+" : "") + fmt(d) + "]";
+            if (((modes[i] == "full" && modes[j] == "sfa") || (modes[i] == "sfa" && modes[j] == "full")) &&
+                kPaperSfaVsFullP.count(n))
+              cellv += "; paper " + fmt_p(kPaperSfaVsFullP.at(n));
+          }
+        md << cellv << "|";
+      }
+      md << "\n";
+    }
+  md << "\n(In square brackets: mean of the first mode minus the second, in points of % path.)\n\n";
+  md << "![learning curves](analysis/fig_curves.png)\n\n";
+
+  // Source policy.
+  if (a0.contains("source")) {
+    const nlohmann::json& s = a0["source"];
+    md << "## The source policy (primary task)\n\n"
+       << "Best checkpoint by validation: episode " << s["best_episode"] << ". Test (unseen configurations): "
+       << fmt(s["test"]["all"]["path_pct"]["mean"].get<double>()) << " % of the path (blocked "
+       << fmt(s["test"]["blocked"]["path_pct"]["mean"].get<double>()) << " / free "
+       << fmt(s["test"]["free"]["path_pct"]["mean"].get<double>()) << "), success "
+       << fmt(s["test"]["all"]["success_pct"]["mean"].get<double>()) << " % (blocked "
+       << fmt(s["test"]["blocked"]["success_pct"]["mean"].get<double>()) << " / free "
+       << fmt(s["test"]["free"]["success_pct"]["mean"].get<double>()) << "); random policy "
+       << fmt(s["reference"]["random"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %, scripted "
+       << fmt(s["reference"]["scripted"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %.\n\n"
+       << "![source learning curve](source/evaluation/learning_curve.png)\n\n";
+  }
+
+  // Correlations.
+  if (a0.contains("correlations")) {
+    const nlohmann::json& c = a0["correlations"];
+    md << "## Correlation with high-level task properties\n\n"
+       << "Max |r| (Pearson) over the units of each representation, with the unit (1-based), over the "
+       << (a0.contains("collect") ? a0["collect"]["rows"].dump() : std::string("?")) << " decisions of "
+       << (a0.contains("collect") ? a0["collect"]["episodes"].dump() : std::string("?"))
+       << " episodes of the frozen source policy; the paper's value / unit in brackets.\n\n"
+       << "| feature | full (512) | PCA | SFA | IncSFA |\n| --- | --- | --- | --- | --- |\n";
+    for (int f = 0; f < 9; ++f) {
+      md << "| " << kPaperCorr[f].feature << " |";
+      const double paper[3] = {kPaperCorr[f].full, kPaperCorr[f].pca, kPaperCorr[f].sfa};
+      const int unit[3] = {kPaperCorr[f].full_unit, kPaperCorr[f].pca_unit, kPaperCorr[f].sfa_unit};
+      int col = 0;
+      for (const char* space : {"full", "pca", "sfa", "incsfa"}) {
+        if (!c.contains(space)) {
+          md << " — |";
+          ++col;
+          continue;
+        }
+        const nlohmann::json& e = c[space]["table"][static_cast<size_t>(f)];
+        std::string cellv = e.contains("undefined") ? std::string("undefined (constant)")
+                                                    : fmt(e["max_abs_r"].get<double>(), 2) + " / " + e["unit"].dump();
+        if (col < 3) cellv += " (" + fmt(paper[col], 2) + " / " + std::to_string(unit[col]) + ")";
+        md << " " << cellv << " |";
+        ++col;
+      }
+      md << "\n";
+    }
+    for (const nlohmann::json& e : c["full"]["table"])
+      if (e.contains("undefined")) md << "\n" << e["feature"].get<std::string>() << ": " << e["undefined"].get<std::string>() << ".";
+    md << " Joint 6 equals joint 1 minus pi in this twin (the tool's yaw is fixed), so its row repeats joint 1's, as "
+          "the paper's rows for joints 1 and 6 do.\n\n"
+       << "![sorted correlations](analysis/fig_correlations.png)\n\n";
+  }
+  if (a0.contains("heatmaps")) {
+    const nlohmann::json& h = a0["heatmaps"];
+    md << "## Heatmaps of the first units\n\n"
+       << "Mean response over " << h["layouts"] << " goal / obstacle layouts on a " << h["grid"] << " x " << h["grid"]
+       << " grid (row 0 = the far edge, +y). Relative maps: the centre is zero offset.\n\n"
+       << "![tip position](analysis/fig_heatmap_tip.png)\n\n![relative goal position](analysis/fig_heatmap_rel_goal.png)\n\n"
+       << "![relative obstacle position](analysis/fig_heatmap_rel_obstacle.png)\n\n"
+       << "Full-layer neurons most correlated with D(tip, goal) (unit " << h["neurons"]["D(tip, goal)"]
+       << ") and D(tip, obstacle) (unit " << h["neurons"]["D(tip, obstacle)"] << "; the paper's 303 and 147):\n\n"
+       << "![neurons](analysis/fig_neurons.png)\n\n";
+  }
+  // Resources.
+  md << "## Resources per mode\n\nThe new network's last layer (FC (512 + k) -> 9) and the frozen transfer map "
+        "(projection; the frozen source network's forward runs for every mode but none).\n\n"
+     << "| mode | k | last layer params | bytes (f32) | MACs | transfer map params | bytes (f32) | map MACs | frozen "
+        "source MACs |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const nlohmann::json& r : a0["resources"])
+    md << "| " << r["mode"].get<std::string>() << " | " << r["k"] << " | " << r["last_layer_params"] << " | "
+       << r["last_layer_bytes_f32"] << " | " << r["last_layer_macs"] << " | " << r["transfer_map_params"] << " | "
+       << r["transfer_map_bytes_f32"] << " | " << r["transfer_map_macs"] << " | " << r["frozen_source_macs"] << " |\n";
+
+  // Where we agree with the paper and where we do not, from the numbers above.
+  md << "\n## Our results against the paper's\n\n";
+  std::vector<std::string> claims;
+  for (uint32_t n : configs) {
+    const nlohmann::json& c = stats[std::to_string(n)]["modes"];
+    if (!c.contains("sfa") || !c.contains("full")) continue;
+    const double d = c["sfa"]["path_mean"].get<double>() - c["full"]["path_mean"].get<double>();
+    double p = NAN;
+    for (const nlohmann::json& t : stats[std::to_string(n)]["welch"])
+      if ((t["a"] == "full" && t["b"] == "sfa") || (t["a"] == "sfa" && t["b"] == "full"))
+        if (t.contains("pooled")) p = t["pooled"]["p"].get<double>();
+    std::string s = "at N = " + std::to_string(n) + " SFA " + (d >= 0 ? "beats" : "trails") + " full transfer by " +
+                    fmt(std::fabs(d)) + " points (p = " + fmt_p(p) + (p < 0.05 ? ", significant" : ", not significant") + ")";
+    if (kPaperSfaVsFullP.count(n)) s += " where the paper found SFA ahead with p = " + fmt_p(kPaperSfaVsFullP.at(n));
+    claims.push_back(s + (d >= 0 ? " (agrees in direction)" : " (disagrees)"));
+  }
+  for (uint32_t n : configs) {
+    const nlohmann::json& c = stats[std::to_string(n)]["modes"];
+    if (c.contains("none")) {
+      std::string best = "none";
+      for (const std::string& m : modes)
+        if (c.contains(m) && c[m]["path_mean"].get<double>() > c[best]["path_mean"].get<double>()) best = m;
+      claims.push_back("at N = " + std::to_string(n) + " the best mode is " + best + " (" +
+                       fmt(c[best]["path_mean"].get<double>()) + " % vs " + fmt(c["none"]["path_mean"].get<double>()) +
+                       " % without transfer)");
+    }
+  }
+  md << "From the tables above, generated with the numbers: ";
+  for (size_t i = 0; i < claims.size(); ++i) md << (i ? "; " : "") << claims[i];
+  md << ". The paper reports SFA ahead of full, PCA and no transfer at 50-200 configurations with the advantage "
+        "fading at 200; compare the direction and size of each difference above, and the seeds column: with "
+     << profile.seeds << " training seed(s) per cell, differences smaller than the spread between seeds are not "
+        "evidence either way. The twin is not the paper's CoppeliaSim scene (docs/twin.md), joint 5 does not move "
+        "here, and our source policy's quality (section above) bounds what its features can transfer.\n\n";
+  md << "## Reproduce\n\n```sh\nslowfeat run --profile " << profile.name << " --out RUN_ROOT   # resumable\n"
+     << "slowfeat report RUN_ROOT [MORE_ROOTS...]                # merge seeds run elsewhere\n```\n";
+  host::write_text_atomic(out_root + "/report.md", md.str());
+  outcome.report = out_root + "/report.md";
+  for (const char* f : {"fig_transfer_vs_configs", "fig_curves", "fig_correlations", "fig_heatmap_tip",
+                        "fig_heatmap_rel_goal", "fig_heatmap_rel_obstacle", "fig_neurons"})
+    if (fs::exists(out_root + "/analysis/" + f + ".png")) outcome.figures.push_back(out_root + "/analysis/" + f + ".png");
+  return outcome;
+}
+
+}  // namespace experiment
+}  // namespace sf
