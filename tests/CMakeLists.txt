@@ -117,6 +117,7 @@ set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters
 # The experiment stages: settings, evaluator and protocol, trainer (resume, refusal, learning).
 slowfeat_test(experiment_test
   SOURCES experiment/settings_test.cpp experiment/evaluator_test.cpp experiment/trainer_test.cpp
+          experiment/statistics_test.cpp
   LIBS host_experiment)
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)
@@ -130,3 +131,9 @@ add_test(NAME app.train_evaluate_refusals
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/cli_refusals.py
                  $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_refusals)
 set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 600)
+# The whole experiment on a tiny profile: run, invariants, SIGKILL + resume identical,
+# frozen parts frozen, refusals.
+add_test(NAME app.run_pipeline_end_to_end
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/pipeline_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_pipeline)
+set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)

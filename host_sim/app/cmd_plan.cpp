@@ -28,8 +28,7 @@ void add_plan_command(CLI::App& app, ExitStatus&) {
     if (o->out.empty()) throw UsageError("--out RUN_ROOT is required");
     const std::string root = std::filesystem::absolute(o->out).lexically_normal().string();
     experiment::RunDir dir(root);
-    std::error_code ec;
-    if (std::filesystem::exists(root, ec) && !std::filesystem::is_empty(root, ec) && !dir.has_manifest())
+    if (dir.is_foreign())
       throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
     dir.create_and_lock();
     const nlohmann::json config = experiment::to_json(p);

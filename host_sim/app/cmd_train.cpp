@@ -8,7 +8,6 @@
 // configuration is refused with the differing keys. SIGINT / SIGTERM finish the running
 // episode, save a resume state and exit with 130 / 143.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -82,13 +81,9 @@ void run(const TrainOptions& o, ExitStatus& exit) {
     throw UsageError("--configs N (the paper: 20, 50, 100 or 200) or --fresh is required for the secondary task");
 
   // Refuse a directory that is not ours before creating anything in it.
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(o.out, ec) && fs::is_directory(o.out, ec) && !fs::is_empty(o.out, ec) &&
-      !fs::exists(o.out + "/run.json", ec))
-    throw std::runtime_error(o.out + " exists, is not empty and holds no run.json: refusing to write into it");
-
   experiment::RunDir dir(o.out);
+  if (dir.is_foreign())
+    throw std::runtime_error(o.out + " exists, is not empty and holds no run.json: refusing to write into it");
   host::ProgressLine progress;
   experiment::TrainHooks hooks;
   hooks.stop = &install_stop_signals();

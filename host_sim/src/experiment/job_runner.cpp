@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -42,11 +43,16 @@ std::string last_line(const std::string& path) {
 }
 
 pid_t spawn(const std::string& program, const Job& job, const std::string& log) {
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
   // Child: output to the job's log, its own process group (a terminal's Ctrl-C reaches the
-  // runner only, which then asks each job to stop).
+  // runner only, which then asks each job to stop), and killed with the runner if the runner
+  // dies without asking (SIGKILL): no orphan keeps a run directory locked; the job resumes
+  // from its checkpoint when the plan runs again.
   ::setpgid(0, 0);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(1);
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd >= 0) {
     ::dup2(fd, 1);

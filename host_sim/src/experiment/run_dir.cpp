@@ -50,6 +50,14 @@ bool RunDir::exists(const std::string& relative) const {
   return fs::exists(file(relative), ec);
 }
 
+bool RunDir::is_foreign() const {
+  std::error_code ec;
+  if (!fs::is_directory(path_, ec) || has_manifest()) return false;
+  for (const fs::directory_entry& e : fs::directory_iterator(path_, ec))
+    if (e.path().filename() != ".lock") return true;
+  return false;
+}
+
 void RunDir::create_and_lock() {
   std::error_code ec;
   if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))

@@ -108,8 +108,10 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   const rl::DqnConfig dqn = config.resolved_dqn();
   const nlohmann::json resolved = to_json(absolute);
 
-  dir.create_and_lock();
+  // A new run checks its transfer inputs before it creates anything.
   TransferInputs inputs;
+  if (!dir.has_manifest()) inputs = resolve_transfer(absolute.transfer);
+  dir.create_and_lock();
   if (dir.has_manifest()) {
     const nlohmann::json stored = dir.read_manifest();
     dir.check_same_job("train", identity_of(resolved), identity_of(stored["config"]));
@@ -118,7 +120,6 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
       check_unchanged(inputs, dir.path());
     }
   } else {
-    inputs = resolve_transfer(absolute.transfer);  // before anything is written
     dir.write_manifest("train", resolved, {{"transfer_inputs", to_json(inputs)}});
   }
   const std::unique_ptr<SourceFeatures> features = make_source_features(inputs, 1);

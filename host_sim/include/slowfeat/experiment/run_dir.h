@@ -42,6 +42,9 @@ class RunDir {
   void create_and_lock();
 
   bool has_manifest() const { return exists("run.json"); }
+  // True for an existing directory that holds files but no run.json (someone else's data):
+  // commands refuse to write into it. A leftover lock file alone does not count.
+  bool is_foreign() const;
   nlohmann::json read_manifest() const;
   // Writes run.json for `stage` with the resolved settings, the git revision, the slowfeat
   // version and `extra` top-level entries (e.g. the resolved transfer inputs).

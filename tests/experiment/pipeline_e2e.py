@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""The whole pipeline on a tiny profile (tests/data/experiment/tiny_profile.json: compact
+network, a few episodes, every mode, one N): `slowfeat run` end to end and its invariants;
+the same run killed with SIGKILL during the grid and restarted gives identical results; the
+frozen parts stay frozen; bad input is refused with a clear message.
+
+    pipeline_e2e.py SLOWFEAT TINY_PROFILE WORKDIR
+"""
+import glob
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+SLOWFEAT, PROFILE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+MODES = ["none", "full", "pca", "sfa", "incsfa"]
+
+
+def check(cond, msg):
+    if not cond:
+        sys.exit("FAIL: " + msg)
+
+
+def run(args, **kw):
+    return subprocess.run([SLOWFEAT] + args, capture_output=True, text=True, **kw)
+
+
+def digest(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def results_of(root):
+    """Hashes of every file whose content must not depend on timing or interruption."""
+    out = {}
+    pats = ["source/checkpoints/*.sfb", "source/evaluation.json", "targets/*/checkpoints/*.sfb",
+            "targets/*/evaluation.json", "targets/*/evaluation/episode-*.json", "collect/hidden.npy",
+            "features/*/projection.sfb", "analysis/statistics.json", "analysis/heatmap_*.npy"]
+    for p in pats:
+        for f in glob.glob(os.path.join(root, p)):
+            out[os.path.relpath(f, root)] = digest(f)
+    # statistics.json names its run root: compare its numbers.
+    path = os.path.join(root, "analysis", "statistics.json")
+    if not os.path.exists(path):
+        return out
+    stats = json.load(open(path))
+    out["analysis/statistics.json"] = hashlib.sha256(json.dumps(stats["transfer"], sort_keys=True).encode()).hexdigest()
+    return out
+
+
+shutil.rmtree(WORK, ignore_errors=True)
+os.makedirs(WORK)
+RUN = ["run", "--profile", "quick", "--config", PROFILE, "--jobs", "2"]
+
+# 1. Uninterrupted.
+a = os.path.join(WORK, "a")
+t0 = time.time()
+r = run(RUN + ["--out", a])
+check(r.returncode == 0, "run failed:\n" + r.stdout[-3000:] + r.stderr[-3000:])
+check("all 18 jobs done" in r.stdout, "job count: " + r.stdout[-500:])
+print(f"uninterrupted run: {time.time() - t0:.1f} s")
+report = open(os.path.join(a, "report.md")).read()
+for m in MODES:
+    check(f"| {m} |" in report, f"report.md has no row for mode {m}")
+check("p = 0.082" in report or "paper 0.082" in report or "0.082 (N = 50)" in report, "paper p-values missing")
+pngs = glob.glob(os.path.join(a, "analysis", "fig_*.png"))
+check(len(pngs) == 7, f"{len(pngs)} figures")
+for p in pngs + [os.path.join(a, "source", "evaluation", "learning_curve.png")]:
+    data = open(p, "rb").read()
+    check(data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000, f"{p} is not a PNG")
+for ref in glob.glob(os.path.join(a, "**", "*.md"), recursive=True):
+    for link in [l.split("](")[1].split(")")[0] for l in open(ref).read().splitlines() if "![" in l]:
+        check(os.path.exists(os.path.join(os.path.dirname(ref), link)), f"{ref} links the missing figure {link}")
+# SFA of the collected data: unit variance, decorrelated, slowness increasing.
+lengths = np.load(os.path.join(a, "collect", "lengths.npy"))
+y = np.load(os.path.join(a, "features", "sfa", "features.npy")).astype(np.float64)
+check(np.allclose(y.mean(0), 0, atol=1e-3) and np.allclose(y.var(0, ddof=1), 1, atol=1e-2), "SFA outputs are not unit variance")
+check(np.allclose(np.corrcoef(y.T), np.eye(y.shape[1]), atol=2e-2), "SFA outputs are not decorrelated")
+deltas = []
+starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+d = np.concatenate([np.diff(y[s:s + n], axis=0) for s, n in zip(starts, lengths) if n > 1])
+deltas = (d ** 2).mean(0)
+values = np.load(os.path.join(a, "features", "sfa", "values.npy"))
+check(np.all(np.diff(values) >= -1e-9), f"SFA delta values not increasing: {values}")
+check(np.all(np.diff(deltas) >= -1e-3 * deltas.max()), f"measured slowness not increasing: {deltas}")
+an = json.load(open(os.path.join(a, "analysis", "analysis.json")))
+for space, c in an["correlations"].items():
+    for e in c["table"]:
+        if "undefined" in e:
+            check(e["feature"] == "joint 5", f"{space}: {e['feature']} undefined")
+            continue
+        check(0.0 <= e["max_abs_r"] <= 1.0 + 1e-12, f"{space} {e['feature']}: |r| = {e['max_abs_r']}")
+        check(all(0.0 <= v <= 1.0 + 1e-12 for v in e["abs_sorted"]), f"{space} {e['feature']}: |r| outside [0, 1]")
+check(len(an["runs"]) == len(MODES), f"{len(an['runs'])} transfer runs analysed")
+reference = results_of(a)
+frozen = {k: v for k, v in reference.items() if k.startswith("source/checkpoints") or "projection.sfb" in k}
+
+# 2. SIGKILL during the grid, then the same command again.
+b = os.path.join(WORK, "b")
+p = subprocess.Popen([SLOWFEAT] + RUN + ["--out", b], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                     start_new_session=True)
+deadline = time.time() + 600
+while time.time() < deadline and p.poll() is None:
+    if len(glob.glob(os.path.join(b, "jobs", "train-*-N4-s1.done"))) >= 2:
+        break
+    time.sleep(0.05)
+check(p.poll() is None, "the run ended before it could be killed")
+os.killpg(p.pid, signal.SIGKILL)
+p.wait()
+time.sleep(0.5)
+frozen_b = {k: v for k, v in results_of(b).items() if k.startswith("source/checkpoints") or "projection.sfb" in k}
+t0 = time.time()
+r = run(RUN + ["--out", b])
+print(f"resumed run: {time.time() - t0:.1f} s")
+check(r.returncode == 0, "resumed run failed:\n" + r.stdout[-3000:] + r.stderr[-3000:])
+check("before)" in r.stdout, "the resumed run did not skip finished jobs: " + r.stdout[-300:])
+got = results_of(b)
+check(got.keys() == reference.keys(), f"files differ: {sorted(set(got) ^ set(reference))}")
+diff = [k for k in reference if reference[k] != got[k]]
+check(not diff, f"results differ after SIGKILL + resume: {diff}")
+# The frozen parts were not touched by the target runs.
+check(frozen_b == {k: got[k] for k in frozen_b}, "source weights or projections changed during the grid")
+check(frozen == {k: got[k] for k in frozen}, "source weights or projections differ between runs")
+
+# 3. Refusals.
+t0 = time.time()
+def refused(args, status, *needles):
+    r = run(args)
+    text = r.stdout + r.stderr
+    check(r.returncode == status and all(n in text for n in needles),
+          f"slowfeat {' '.join(args)}: exit {r.returncode}, want {status} and {needles}; got {text.strip()[-400:]}")
+
+
+refused(["run", "--profile", "fast", "--out", WORK + "/x"], 2, "unknown profile 'fast'")
+refused(RUN + ["--set", "grid.modes=none,magic", "--out", WORK + "/x"], 2, "unknown mode 'magic'")
+refused(RUN + ["--set", "target.dqn.gamma=2", "--out", WORK + "/x"], 2, "target.dqn.gamma = 2 is outside 0..1")
+refused(RUN + ["--set", "grid.configs=20,x", "--out", WORK + "/x"], 2, "grid.configs")
+refused(RUN + ["--set", "features.k=600", "--out", WORK + "/x"], 2, "features.k = 600 exceeds")
+refused(RUN + ["--seeds", "2", "--out", a], 1, "another configuration", "grid.seeds: 1 -> 2")
+check(not os.path.exists(WORK + "/x"), "a refused run created its directory")
+refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "sfa", "--source", WORK + "/nowhere",
+         "--projection", a + "/features/sfa", "--out", WORK + "/y"], 1, "source", "nowhere", "does not exist")
+refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "sfa", "--source", a + "/source",
+         "--out", WORK + "/y"], 2, "needs transfer.projection")
+refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "pca", "--source", a + "/source",
+         "--projection", a + "/features/sfa", "--out", WORK + "/y"], 1, "is a sfa projection, transfer.mode is pca")
+unevaluated = os.path.join(WORK, "unevaluated")
+shutil.copytree(os.path.join(a, "source"), unevaluated, ignore=shutil.ignore_patterns("evaluation*", ".lock"))
+refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "full", "--source", unevaluated,
+         "--out", WORK + "/y"], 1, "has no evaluation.json: evaluate it first")
+refused(["report", WORK + "/nowhere"], 1, "no analysis/analysis.json")
+check(not os.path.exists(WORK + "/y"), "a refused train created its --out directory")
+print(f"refusals: {time.time() - t0:.1f} s")
+print("pipeline end to end: ok")
