@@ -124,7 +124,7 @@ void evaluate_run_dir(const EvaluateOptions& o) {
   host::ProgressLine progress(stderr);
   const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, policies.factory, &progress);
   progress.finish();
-  const nlohmann::json j = nlohmann::json::parse(host::read_file(dir.file("evaluation.json")));
+  const nlohmann::json j = experiment::read_json_file(dir.file("evaluation.json"));
   std::printf("evaluate: %s (%s task), %zu checkpoints, %u validation + %u test results each, epsilon %.2f\n",
               o.run_dir.c_str(), j["task"].get<std::string>().c_str(), ev.checkpoints.size(),
               settings.validation_results, settings.test_results, static_cast<double>(settings.epsilon));

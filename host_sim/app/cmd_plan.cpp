@@ -25,17 +25,8 @@ void add_plan_command(CLI::App& app, ExitStatus&) {
       std::printf("settings of profile %s:\n%s", p.name.c_str(), experiment::settings_of(p).describe().c_str());
       return;
     }
-    if (o->out.empty()) throw UsageError("--out RUN_ROOT is required");
-    const std::string root = std::filesystem::absolute(o->out).lexically_normal().string();
-    experiment::RunDir dir(root);
-    if (dir.is_foreign())
-      throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
-    dir.create_and_lock();
-    const nlohmann::json config = experiment::to_json(p);
-    if (dir.has_manifest())
-      dir.check_same_job("experiment", config, dir.read_manifest()["config"]);
-    else
-      dir.write_manifest("experiment", config);
+    std::unique_ptr<experiment::RunDir> dir;
+    const std::string root = prepare_experiment_root(*o, p, &dir);
     const std::vector<experiment::Job> plan = experiment::plan_jobs(p, root);
     experiment::write_plan(p, plan, root, program->empty() ? self_program() : *program);
     uint32_t stages = 0;

@@ -41,9 +41,7 @@ void run(const TrainOptions& o, ExitStatus& exit) {
   bool configs_given = false;
   try {
     if (!o.config_file.empty()) {
-      const std::vector<uint8_t> bytes = host::read_file(o.config_file);
-      const nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-      if (j.is_discarded()) throw UsageError(o.config_file + ": not valid JSON");
+      const nlohmann::json j = read_config_file(o.config_file);
       // A run directory's run.json can be given too: its settings are under "config".
       const nlohmann::json& settings = j.contains("format") && j.contains("config") ? j["config"] : j;
       s.apply(settings, o.config_file);

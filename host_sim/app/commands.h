@@ -8,6 +8,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace sf {
 namespace app {
@@ -21,6 +22,10 @@ struct UsageError : std::runtime_error {
 struct ExitStatus {
   int code = 0;
 };
+
+// A settings file given on the command line: unreadable -> std::runtime_error (exit 1),
+// not JSON -> UsageError (exit 2), both naming the file.
+nlohmann::json read_config_file(const std::string& path);
 
 void add_info_command(CLI::App& app, ExitStatus& exit);
 void add_selftest_command(CLI::App& app, ExitStatus& exit);

@@ -23,9 +23,7 @@ experiment::ExperimentProfile resolve_profile(const ProfileOptions& o) {
     experiment::ExperimentProfile p = experiment::named_profile(o.profile);
     experiment::Settings s = experiment::settings_of(p);
     if (!o.config_file.empty()) {
-      const std::vector<uint8_t> bytes = host::read_file(o.config_file);
-      nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-      if (j.is_discarded()) throw UsageError(o.config_file + ": not valid JSON");
+      nlohmann::json j = read_config_file(o.config_file);
       if (j.contains("format") && j.contains("config")) j = j["config"];  // a run root's run.json
       if (j.contains("profile") && j["profile"] != o.profile)
         throw UsageError(o.config_file + " is for profile " + j["profile"].dump() + ", --profile is " + o.profile);
@@ -38,6 +36,29 @@ experiment::ExperimentProfile resolve_profile(const ProfileOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+}
+
+nlohmann::json read_config_file(const std::string& path) {
+  const std::vector<uint8_t> bytes = host::read_file(path);
+  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+  if (j.is_discarded()) throw UsageError(path + ": not valid JSON");
+  return j;
+}
+
+std::string prepare_experiment_root(const ProfileOptions& o, const experiment::ExperimentProfile& p,
+                                    std::unique_ptr<experiment::RunDir>* dir) {
+  if (o.out.empty()) throw UsageError("--out RUN_ROOT is required");
+  const std::string root = std::filesystem::absolute(o.out).lexically_normal().string();
+  *dir = std::make_unique<experiment::RunDir>(root);
+  if ((*dir)->is_foreign())
+    throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
+  (*dir)->create_and_lock();
+  const nlohmann::json config = experiment::to_json(p);
+  if ((*dir)->has_manifest())
+    (*dir)->check_same_job("experiment", config, (*dir)->read_manifest()["config"]);
+  else
+    (*dir)->write_manifest("experiment", config);
+  return root;
 }
 
 std::string self_program() { return std::filesystem::canonical("/proc/self/exe").string(); }

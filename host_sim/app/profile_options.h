@@ -2,12 +2,14 @@
 // overrides, seeds; resolved to an ExperimentProfile (usage errors name the flag and key).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "slowfeat/experiment/profile.h"
+#include "slowfeat/experiment/run_dir.h"
 
 namespace sf {
 namespace app {
@@ -23,6 +25,10 @@ struct ProfileOptions {
 
 void add_profile_options(CLI::App* cmd, ProfileOptions& o);
 experiment::ExperimentProfile resolve_profile(const ProfileOptions& o);
+// The run root of `o.out`, made absolute, checked (not someone else's directory, no other
+// experiment), locked through `dir` and given its manifest.
+std::string prepare_experiment_root(const ProfileOptions& o, const experiment::ExperimentProfile& p,
+                                    std::unique_ptr<experiment::RunDir>* dir);
 // The absolute path of the running slowfeat executable (the jobs' program).
 std::string self_program();
 

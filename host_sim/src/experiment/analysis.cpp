@@ -33,13 +33,6 @@ const char* const kHighLevelFeatures[9] = {"joint 1", "joint 2", "joint 3", "joi
 
 namespace {
 
-nlohmann::json read_json(const std::string& path) {
-  const std::vector<uint8_t> b = host::read_file(path);
-  nlohmann::json j = nlohmann::json::parse(b.begin(), b.end(), nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
-  return j;
-}
-
 template <typename T>
 std::vector<T> npy_vector(const std::string& path, size_t expect_rows, size_t cols) {
   const host::NpyArray a = host::read_npy(path);
@@ -72,7 +65,7 @@ nlohmann::json results_json(const PolicyResults& p) {
           {"test_stuck", series(p.test, &ResultSummary::stuck_pct, 0)}};
 }
 
-PolicyResults cached_results(const std::string& path) { return policy_results_from_json(read_json(path).at("results")); }
+PolicyResults cached_results(const std::string& path) { return policy_results_from_json(read_json_file(path).at("results")); }
 
 // Transfer runs: RUN_ROOT/targets/*/ with a finished evaluation.
 nlohmann::json transfer_runs(const std::string& root, nlohmann::json* reference) {
@@ -85,7 +78,7 @@ nlohmann::json transfer_runs(const std::string& root, nlohmann::json* reference)
   for (const fs::path& d : dirs) {
     RunDir dir(d.string());
     if (!dir.has_manifest() || !dir.exists("evaluation.json")) continue;
-    const nlohmann::json m = dir.read_manifest(), ev = read_json(dir.file("evaluation.json"));
+    const nlohmann::json m = dir.read_manifest(), ev = read_json_file(dir.file("evaluation.json"));
     const nlohmann::json& c = m["config"];
     char best[64];
     std::snprintf(best, sizeof(best), "evaluation/episode-%06u.json", ev["best_episode"].get<unsigned>());
@@ -349,13 +342,13 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
   a["runs"] = transfer_runs(root, &reference);
   a["reference"] = reference;
   if (dir.exists("source/evaluation.json")) {
-    const nlohmann::json ev = read_json(root + "/source/evaluation.json");
+    const nlohmann::json ev = read_json_file(root + "/source/evaluation.json");
     a["source"] = {{"best_episode", ev["best_episode"]}, {"test", ev["test"]}, {"reference", ev["reference"]},
                    {"curve", ev["checkpoints"]}};
   }
   // Correlations over the activation dataset.
   if (dir.exists("collect/collect.json")) {
-    const nlohmann::json cj = read_json(root + "/collect/collect.json");
+    const nlohmann::json cj = read_json_file(root + "/collect/collect.json");
     const size_t rows = cj["rows"].get<size_t>(), h = cj["hidden_units"].get<size_t>();
     const std::string c = root + "/collect/";
     const std::vector<float> hidden = npy_vector<float>(c + "hidden.npy", rows, h);

@@ -39,8 +39,7 @@ uint32_t configs_crc(const std::vector<sim::Config>& v) {
 // Cached results: valid when written for the same key (settings, sets, policy bytes).
 bool load_cached(const std::string& path, const nlohmann::json& key, PolicyResults* out) {
   try {
-    const std::vector<uint8_t> b = host::read_file(path);
-    const nlohmann::json j = nlohmann::json::parse(b.begin(), b.end());
+    const nlohmann::json j = read_json_file(path);
     if (j.at("key") != key) return false;
     *out = policy_results_from_json(j.at("results"));
     return true;

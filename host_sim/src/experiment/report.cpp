@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "slowfeat/experiment/profile.h"
+#include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/statistics.h"
 #include "slowfeat/host/files.h"
@@ -18,13 +19,6 @@ namespace fs = std::filesystem;
 namespace sf {
 namespace experiment {
 namespace {
-
-nlohmann::json read_json(const std::string& path) {
-  const std::vector<uint8_t> b = host::read_file(path);
-  nlohmann::json j = nlohmann::json::parse(b.begin(), b.end(), nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
-  return j;
-}
 
 std::vector<double> values(const nlohmann::json& j) { return j.get<std::vector<double>>(); }
 
@@ -133,7 +127,7 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   for (const std::string& r : roots) {
     const std::string p = r + "/analysis/analysis.json";
     if (!fs::exists(p)) throw std::runtime_error(r + ": no analysis/analysis.json (run slowfeat analyze " + r + " first)");
-    analyses.push_back(read_json(p));
+    analyses.push_back(read_json_file(p));
   }
   const nlohmann::json& a0 = analyses[0];
   // The roots must share the settings that make their runs comparable (the seeds may differ).

@@ -78,11 +78,17 @@ void RunDir::create_and_lock() {
   if (::ftruncate(lock_fd_, 0) == 0) (void)!::pwrite(lock_fd_, me.data(), me.size(), 0);
 }
 
+nlohmann::json read_json_file(const std::string& path) {
+  const std::vector<uint8_t> bytes = host::read_file(path);
+  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(path + ": not valid JSON");
+  return j;
+}
+
 nlohmann::json RunDir::read_manifest() const {
   const std::string p = file("run.json");
-  const std::vector<uint8_t> bytes = host::read_file(p);
-  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw std::runtime_error(p + ": not a JSON object");
+  const nlohmann::json j = read_json_file(p);
+  if (!j.is_object()) throw std::runtime_error(p + ": not a JSON object");
   if (j.value("format", "") != kManifestFormat || j.value("version", 0) != kManifestVersion)
     throw std::runtime_error(p + ": not a slowfeat run manifest (format " + kManifestFormat + " version " +
                              std::to_string(kManifestVersion) + ")");

@@ -172,8 +172,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     }
     out.resumed_from = it->episode;
     try {
-      const std::vector<uint8_t> meta = host::read_file(state_meta_name(it->path));
-      wall_before = nlohmann::json::parse(meta.begin(), meta.end()).value("train_wall_s", 0.0);
+      wall_before = read_json_file(state_meta_name(it->path)).value("train_wall_s", 0.0);
     } catch (const std::exception&) {
     }
     log("resuming " + dir.path() + " from episode " + std::to_string(it->episode) + " (" + it->path + ")");

@@ -37,9 +37,8 @@ std::string resolve_source_model(const std::string& source) {
   if (!dir.exists("evaluation.json"))
     throw std::runtime_error("source run '" + source + "' has no evaluation.json: evaluate it first (slowfeat evaluate " +
                              source + "), the transfer uses its best checkpoint by validation");
-  const std::vector<uint8_t> b = host::read_file(dir.file("evaluation.json"));
-  const nlohmann::json ev = nlohmann::json::parse(b.begin(), b.end(), nullptr, false);
-  if (ev.is_discarded() || !ev.contains("best_checkpoint"))
+  const nlohmann::json ev = read_json_file(dir.file("evaluation.json"));
+  if (!ev.contains("best_checkpoint"))
     throw std::runtime_error(dir.file("evaluation.json") + ": no best_checkpoint");
   return fs::absolute(dir.file(ev["best_checkpoint"].get<std::string>())).string();
 }

@@ -71,5 +71,9 @@ class RunDir {
   int lock_fd_ = -1;
 };
 
+// The JSON document in a file; throws std::runtime_error naming the file when it cannot be
+// read or is not valid JSON.
+nlohmann::json read_json_file(const std::string& path);
+
 }  // namespace experiment
 }  // namespace sf
