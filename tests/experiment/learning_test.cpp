@@ -32,6 +32,10 @@ TEST(Trainer, LearnsAFewConfigurationsFarAboveTheRandomPolicy) {
   c.resume_every = 1000;
   c.seed = 3;
   c.dqn.replay_capacity = 20000;
+  // Pinned (not the study's defaults): a run of ~10k steps needs frequent target copies.
+  c.dqn.target_update_every = 1000;
+  c.dqn.double_dqn = false;
+  c.dqn.n_step = 1;
   c.evaluation.validation_configs = 2;
   c.evaluation.test_configs = 2;
   const std::string d = testing::TempDir() + "/slowfeat_learn_" + std::to_string(::getpid());

@@ -49,7 +49,7 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
   }
   std::vector<std::string> evaluations;
   for (uint32_t n : p.config_list())
-    for (uint32_t seed = 1; seed <= p.seeds; ++seed)
+    for (uint32_t seed = p.first_seed; seed < p.first_seed + p.seeds; ++seed)
       for (const std::string& mode : modes) {
         const std::string name = target_name(mode, n, seed), dir = root + "/targets/" + name;
         Job t{"train-" + name, "train",

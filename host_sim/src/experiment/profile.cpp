@@ -68,7 +68,8 @@ Settings settings_of(ExperimentProfile& p) {
   s.add("features.k", &p.k, 1, 4096, "transferred PCA / SFA / IncSFA components");
   s.add("grid.modes", &p.modes, {}, "transfer modes, comma-separated (none, full, pca, sfa, incsfa)");
   s.add("grid.configs", &p.configs, {}, "training-set sizes N of the secondary task, comma-separated");
-  s.add("grid.seeds", &p.seeds, 1, 1000, "training seeds per (mode, N): 1..seeds");
+  s.add("grid.seeds", &p.seeds, 1, 1000, "training seeds per (mode, N)");
+  s.add("grid.first_seed", &p.first_seed, 0, 1000000000, "the first of them (seeds first_seed .. first_seed + seeds - 1)");
   s.add("analysis.heatmap_grid", &p.heatmap_grid, 2, 256, "heatmap cells per side");
   s.add("analysis.heatmap_layouts", &p.heatmap_layouts, 1, 10000, "layouts averaged per heatmap cell");
   return s;

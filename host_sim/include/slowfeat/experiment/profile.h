@@ -25,7 +25,8 @@ struct ExperimentProfile {
   uint32_t k = 100;                // transferred PCA / SFA / IncSFA features
   std::string modes = "none,full,pca,sfa,incsfa";
   std::string configs = "20,50,100,200";  // N of the secondary task's training sets
-  uint32_t seeds = 3;              // training seeds of every (mode, N)
+  uint32_t seeds = 3;              // training seeds of every (mode, N): first_seed, first_seed + 1, ...
+  uint32_t first_seed = 1;         // (run other seeds on another machine, merge with slowfeat report)
   uint32_t heatmap_grid = 16;      // cells per side of the heatmaps
   uint32_t heatmap_layouts = 24;   // goal / obstacle layouts averaged per cell
 
