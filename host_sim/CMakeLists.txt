@@ -28,13 +28,14 @@ target_include_directories(slowfeat PRIVATE app ${CMAKE_CURRENT_BINARY_DIR}/gene
 target_link_libraries(slowfeat PRIVATE host_io firmware_core firmware_selftest CLI11::CLI11 slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_net)
 
-# The planar UR10 twin: kinematics, Box2D world, libccd geometry, tasks, rasterizer, configs, env.
+# The planar UR10 twin: kinematics, exact tip motion, Box2D distractors, libccd geometry, tasks, rasterizer, configs, env.
 add_library(host_sim STATIC
   src/sim/ur10_kinematics.cpp
   src/sim/task.cpp
   src/sim/geometry.cpp
   src/sim/config.cpp
   src/sim/config_sampler.cpp
+  src/sim/tip_motion.cpp
   src/sim/world.cpp
   src/sim/rasterizer.cpp
   src/sim/env.cpp

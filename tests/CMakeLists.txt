@@ -34,7 +34,7 @@ set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: 
 # host_sim: the planar UR10 twin.
 slowfeat_test(sim_test
   SOURCES sim/ur10_kinematics_test.cpp sim/geometry_test.cpp sim/config_test.cpp
-          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp
+          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp sim/tip_motion_test.cpp
   LIBS host_sim)
 slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
 add_test(NAME app.render_writes_frames

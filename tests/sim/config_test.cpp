@@ -38,7 +38,7 @@ TEST(Config, RejectsInvalidConfigurationsNamingTheField) {
   c.obstacle_position = {0.0, 0.45};  // sticks out of the table
   expect_rejected(c, "obstacle_position");
   c = base_config();
-  c.obstacle_position = {0.0, 0.38};  // inside, but too close to the edge
+  c.obstacle_position = {0.0, 0.40};  // inside (top at 0.44), but too close to the edge
   expect_rejected(c, "obstacle_position");
   c = base_config();
   c.goal = {-0.05, 0.0};  // 25 cm from the start
@@ -58,6 +58,30 @@ TEST(Config, RejectsInvalidConfigurationsNamingTheField) {
   c = base_config();
   c.task = static_cast<Task>(7);
   expect_rejected(c, "task");
+}
+
+TEST(Config, LimitsAreThoseOfTheTrueTipDisc) {
+  // The obstacle (top face 4 cm above its centroid) may come within kObstacleEdgeGap = 7 cm
+  // of an edge, not closer.
+  Config c = base_config();
+  c.obstacle_position = {0.0, kTableHalfY - 0.04 - 0.075};
+  EXPECT_NO_THROW(validate_config(c));
+  c.obstacle_position = {0.0, kTableHalfY - 0.04 - 0.065};
+  expect_rejected(c, "obstacle_position");
+  // The goal marker may touch the obstacle (lower face y = 0.11) or an edge, not overlap them.
+  c = base_config();
+  c.goal = {0.0, 0.11 - kGoalRadius - 1e-6};
+  EXPECT_NO_THROW(validate_config(c));
+  c.goal.y += 2e-6;
+  expect_rejected(c, "goal");
+  c.goal = {kTableHalfX - kGoalRadius, -kTableHalfY + kGoalRadius};
+  EXPECT_NO_THROW(validate_config(c));
+  // The tip may start 1 mm from the obstacle, not on it.
+  c = base_config();
+  c.tip_start = {-0.05, 0.11 - kTipRadius - 0.001};
+  EXPECT_NO_THROW(validate_config(c));
+  c.tip_start.y += 0.002;
+  expect_rejected(c, "tip_start");
 }
 
 TEST(Config, JsonRoundTripIsExactAndBadJsonNamesTheField) {

@@ -9,6 +9,7 @@
 #include "slowfeat/core/crc32.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/geometry.h"
+#include "slowfeat/sim/tip_motion.h"
 #include "slowfeat/sim/world.h"
 #include "hand_made_config.h"
 
@@ -95,14 +96,14 @@ TEST(Env, TipSlidesAlongTheObstacleInsteadOfEntering) {
   env2.reset(c, 0);
   for (int k = 0; k < 15; ++k) env2.step(2);
   const Vec2 touching = env2.info().tip;
-  // Stops below the face: tip collision radius 3.8 cm + Box2D skin 1 cm, within Box2D's
-  // slop (0.5 cm at rest).
-  EXPECT_NEAR(touching.y, 0.11 - 0.038 - 0.01, 0.006);
-  EXPECT_NEAR(touching.x, -0.05, 1e-4);
-  // Diagonal (+x, +y) moves slide along the face: x advances ~1.41 cm per step.
+  // Stops kContactGap (0.1 um) below contact of the true 3 cm disc with the face y = 0.11.
+  EXPECT_NEAR(touching.y, 0.11 - kTipRadius - TipMotion::kContactGap, 1e-15);
+  EXPECT_EQ(touching.x, -0.05);
+  EXPECT_LT(env2.info().clearance, 1e-6);
+  // Diagonal (+x, +y) moves slide along the face: x advances exactly 2 cos(45 deg) cm per step.
   for (int k = 0; k < 10; ++k) env2.step(1);
-  EXPECT_NEAR(env2.info().tip.x - touching.x, 10 * 0.02 / std::sqrt(2.0), 0.02);
-  EXPECT_NEAR(env2.info().tip.y, touching.y, 0.003);
+  EXPECT_NEAR(env2.info().tip.x - touching.x, 10 * 0.02 / std::sqrt(2.0), 1e-14);
+  EXPECT_NEAR(env2.info().tip.y, touching.y, 1e-15);
 }
 
 TEST(Env, LongRandomRolloutsNeverPenetrateAndStayOnTable) {
@@ -131,8 +132,8 @@ TEST(Env, LongRandomRolloutsNeverPenetrateAndStayOnTable) {
         }
       }
     }
-    // The walk did reach the obstacle (the check above was exercised near contact).
-    EXPECT_LT(min_clearance, 0.012) << task_name(task);
+    // The walk did reach the obstacle (the check above was exercised at contact).
+    EXPECT_LT(min_clearance, 1e-6) << task_name(task);
   }
 }
 
@@ -189,7 +190,8 @@ TEST(Env, FrameHashSequenceIsTheSameOnEveryRun) {
   const std::vector<uint32_t> h = frame_hashes(c, 11, 200);
   const uint32_t crc = sf::crc32(h.data(), h.size() * sizeof(uint32_t));
   EXPECT_EQ(h.size(), 201u);
-  EXPECT_EQ(crc, 0x7e9a1c77u) << std::hex << "0x" << crc;
+  // 0x594ad7cf since the exact tip motion and the true-disc configuration limits (docs/twin.md).
+  EXPECT_EQ(crc, 0x594ad7cfu) << std::hex << "0x" << crc;
 }
 
 TEST(Env, InfoCarriesJointAnglesOfTheTip) {

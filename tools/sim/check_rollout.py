@@ -6,8 +6,9 @@
 Recomputes the reward of every step from the recorded tip, goal and obstacle positions
 (paper Eq. 3 with the penalty sign, SPEC section 2), the distances, the terminated /
 truncated flags, and the UR10 forward kinematics of the recorded joint angles (standard DH,
-base at (-0.60, 0), flange 0.10 m above the base plane, tool pointing down). Exit status 1
-with a message naming the array and the frame on the first mismatch.
+base at (-0.60, 0), flange 0.10 m above the base plane, tool pointing down); checks that no
+step moves the tip farther than the action's 2 cm and that the tip disc stays on the table.
+Exit status 1 with a message naming the array and the frame on the first mismatch.
 """
 import argparse
 import sys
@@ -20,6 +21,9 @@ ALPHA = [np.pi / 2, 0.0, 0.0, np.pi / 2, -np.pi / 2, 0.0]
 BASE = np.array([-0.60, 0.0])
 FLANGE_HEIGHT = 0.10
 TAU = {"primary": 0.21, "secondary": 0.28}
+STEP_LENGTH = 0.02
+TIP_RADIUS = 0.03
+TABLE_HALF = np.array([0.40, 0.50])
 
 
 def forward(q):
@@ -72,6 +76,11 @@ def main():
         steps += 1
         if episode[i - 1] != episode[i] or step[i - 1] != step[i] - 1:
             fail(f"frame {i}: steps of episode {episode[i]} are not consecutive")
+        moved = np.linalg.norm(tip[i] - tip[i - 1])
+        if moved > STEP_LENGTH + 1e-6:
+            fail(f"tip.npy[{i}]: the tip moved {moved!r} m in one step (at most {STEP_LENGTH} m)")
+        if np.any(np.abs(tip[i]) + TIP_RADIUS > TABLE_HALF):
+            fail(f"tip.npy[{i}] = {tip[i]}: the tip disc leaves the table")
         if d_goal[i] < 0.05:
             expected = 10.0
         else:
@@ -86,8 +95,8 @@ def main():
             fail(f"terminated.npy[{i}] = {term[i]} with D(tip, goal) = {d_goal[i]}")
         if bool(trunc[i]) != bool(not term[i] and step[i] == 200):
             fail(f"truncated.npy[{i}] = {trunc[i]} at step {step[i]}")
-    print(f"check_rollout: {n} frames, {steps} steps of {args.task}: rewards, flags, distances "
-          "and joint angles agree")
+    print(f"check_rollout: {n} frames, {steps} steps of {args.task}: rewards, flags, distances, "
+          "joint angles and step lengths agree")
 
 
 if __name__ == "__main__":

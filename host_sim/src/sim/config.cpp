@@ -89,12 +89,6 @@ void validate_config(const Config& c, const std::string& what) {
   if (!std::isfinite(c.obstacle_angle)) fail(what, "obstacle_angle", "not a finite number");
   check_disc_on_table(what, "tip_start", c.tip_start, kTipRadius);
   check_disc_on_table(what, "goal", c.goal, kGoalRadius);
-  if (std::fabs(c.goal.x) + ConfigLimits::kGoalEdgeMargin > kTableHalfX ||
-      std::fabs(c.goal.y) + ConfigLimits::kGoalEdgeMargin > kTableHalfY) {
-    fail(what, "goal", "centre " + fmt(c.goal) + " m is closer than " +
-                           std::to_string(ConfigLimits::kGoalEdgeMargin) +
-                           " m to a table edge: the tip could not reach it");
-  }
   const ObstacleShape obstacle = make_obstacle(c.task, c.obstacle_position, c.obstacle_angle);
   const double edge_gap = obstacle_edge_gap(obstacle);
   if (edge_gap < 0) {
@@ -107,13 +101,11 @@ void validate_config(const Config& c, const std::string& what) {
          "the obstacle comes within " + std::to_string(edge_gap) + " m of a table edge (minimum " +
              std::to_string(ConfigLimits::kObstacleEdgeGap) + " m keeps the free space connected)");
   }
-  if (disc_intersects(c.tip_start, kTipRadius + ConfigLimits::kTipObstacleGap, obstacle)) {
-    fail(what, "tip_start", "tip disc at " + fmt(c.tip_start) + " m overlaps (or is within " +
-                                std::to_string(ConfigLimits::kTipObstacleGap) + " m of) the obstacle");
+  if (disc_intersects(c.tip_start, kTipRadius, obstacle)) {
+    fail(what, "tip_start", "tip disc at " + fmt(c.tip_start) + " m overlaps the obstacle");
   }
-  if (disc_intersects(c.goal, ConfigLimits::kGoalEdgeMargin, obstacle)) {
-    fail(what, "goal", "goal at " + fmt(c.goal) + " m overlaps (or is within " +
-                           std::to_string(ConfigLimits::kGoalEdgeMargin) + " m of) the obstacle");
+  if (disc_intersects(c.goal, kGoalRadius, obstacle)) {
+    fail(what, "goal", "goal marker at " + fmt(c.goal) + " m overlaps the obstacle");
   }
   check_disc_apart(what, "goal", c.goal, kGoalRadius, "the tip start", c.tip_start, kTipRadius);
   if (distance(c.tip_start, c.goal) < ConfigLimits::kMinStartGoalDistance) {

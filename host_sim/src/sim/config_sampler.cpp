@@ -34,8 +34,8 @@ Config sample_config(Task task, bool blocked, Pcg32& rng) {
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
     Config c;
     c.task = task;
-    c.tip_start = uniform_on_table(rng, kTipRadius + 0.02);
-    c.goal = uniform_on_table(rng, ConfigLimits::kGoalEdgeMargin);
+    c.tip_start = uniform_on_table(rng, kTipRadius);
+    c.goal = uniform_on_table(rng, kGoalRadius);
     if (distance(c.tip_start, c.goal) < ConfigLimits::kMinStartGoalDistance) continue;
     c.obstacle_angle = rng.uniform_double(0.0, kTwoPi);
     if (blocked) {
@@ -49,6 +49,8 @@ Config sample_config(Task task, bool blocked, Pcg32& rng) {
       c.obstacle_position = uniform_on_table(rng, 0.15);
     }
     for (int i = 0; i < kNumDistractors; ++i) {
+      // Distractors are Box2D discs: 1.5 cm more than their radius keeps them clear of the
+      // walls' 1 cm polygon skin at the start (else the solver would push them out).
       c.distractor_position[static_cast<size_t>(i)] = uniform_on_table(rng, kDistractorRadius + 0.015);
       const double heading = rng.uniform_double(0.0, kTwoPi);
       c.distractor_velocity[static_cast<size_t>(i)] = {kDistractorStep * std::cos(heading),

@@ -205,5 +205,25 @@ bool contains(const ConvexPolygon& polygon, Vec2 p) {
   return true;
 }
 
+double distance_to_polygon(Vec2 p, const ConvexPolygon& polygon, Vec2* closest) {
+  if (contains(polygon, p)) {
+    if (closest != nullptr) *closest = p;
+    return 0.0;
+  }
+  double best = INFINITY;
+  for (int i = 0; i < polygon.count; ++i) {
+    const Vec2 a = polygon.v[static_cast<size_t>(i)];
+    const Vec2 e = polygon.v[static_cast<size_t>((i + 1) % polygon.count)] - a;
+    const double u = std::fmin(std::fmax(dot(p - a, e) / dot(e, e), 0.0), 1.0);
+    const Vec2 q = a + u * e;
+    const double d = distance(p, q);
+    if (d < best) {
+      best = d;
+      if (closest != nullptr) *closest = q;
+    }
+  }
+  return best;
+}
+
 }  // namespace sim
 }  // namespace sf

@@ -1,4 +1,4 @@
-// Box2D world of the twin; see world.h.
+// Moving parts of the twin: the exact tip move and the Box2D distractors; see world.h.
 #include "slowfeat/sim/world.h"
 
 #include <box2d/box2d.h>
@@ -7,15 +7,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "slowfeat/sim/tip_motion.h"
+
 namespace sf {
 namespace sim {
 namespace {
 
-// Collision categories: the tip meets walls and obstacle; distractors meet walls only.
+// Collision categories: distractors meet the walls only (not each other).
 constexpr uint16 kWallBit = 0x1;
-constexpr uint16 kObstacleBit = 0x2;
-constexpr uint16 kTipBit = 0x4;
-constexpr uint16 kDistractorBit = 0x8;
+constexpr uint16 kDistractorBit = 0x2;
 
 constexpr int kVelocityIterations = 8;
 constexpr int kPositionIterations = 3;
@@ -27,9 +27,9 @@ b2Vec2 to_b2(Vec2 p) { return b2Vec2(static_cast<float>(p.x), static_cast<float>
 
 World::World(const Config& config)
     : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f))),
+      tip_(config.tip_start),
       obstacle_(make_obstacle(config.task, config.obstacle_position, config.obstacle_angle)) {
-  // Velocities are set every step and distractors move forever: sleeping would only
-  // freeze the tip after a run of no-ops.
+  // Distractors move forever: sleeping is never wanted.
   world_->SetAllowSleeping(false);
 
   // Four walls just outside the table edges (their inner faces are the edges).
@@ -46,43 +46,9 @@ World::World(const Config& config)
     fd.friction = 0.0f;
     fd.restitution = 0.0f;
     fd.filter.categoryBits = kWallBit;
-    fd.filter.maskBits = kTipBit | kDistractorBit;
+    fd.filter.maskBits = kDistractorBit;
     walls->CreateFixture(&fd);
   }
-
-  // The obstacle: one static body, one fixture per convex piece (true geometry).
-  b2Body* obstacle = world_->CreateBody(&static_def);
-  for (int i = 0; i < obstacle_.count; ++i) {
-    const ConvexPolygon& p = obstacle_.piece[static_cast<size_t>(i)];
-    b2Vec2 v[ConvexPolygon::kMaxVertices];
-    for (int k = 0; k < p.count; ++k) v[k] = to_b2(p.v[static_cast<size_t>(k)]);
-    b2PolygonShape shape;
-    shape.Set(v, p.count);
-    b2FixtureDef fd;
-    fd.shape = &shape;
-    fd.friction = 0.0f;
-    fd.filter.categoryBits = kObstacleBit;
-    fd.filter.maskBits = kTipBit;
-    obstacle->CreateFixture(&fd);
-  }
-
-  // The tip.
-  b2BodyDef tip_def;
-  tip_def.type = b2_dynamicBody;
-  tip_def.fixedRotation = true;
-  tip_def.bullet = true;
-  tip_def.position = to_b2(config.tip_start);
-  tip_ = world_->CreateBody(&tip_def);
-  b2CircleShape tip_shape;
-  tip_shape.m_radius = static_cast<float>(kTipRadius + kTipCollisionMargin);
-  b2FixtureDef tip_fd;
-  tip_fd.shape = &tip_shape;
-  tip_fd.density = 1.0f;
-  tip_fd.friction = 0.0f;  // slide along obstacles
-  tip_fd.restitution = 0.0f;
-  tip_fd.filter.categoryBits = kTipBit;
-  tip_fd.filter.maskBits = kWallBit | kObstacleBit;
-  tip_->CreateFixture(&tip_fd);
 
   // Distractors.
   for (int i = 0; i < kNumDistractors; ++i) {
@@ -115,8 +81,7 @@ void World::step(int action) {
     throw std::invalid_argument("World::step: action " + std::to_string(action) +
                                 " outside 0..8");
   }
-  const Vec2 v = (kStepLength / kTimeStep) * action_direction(action);
-  tip_->SetLinearVelocity(to_b2(v));
+  tip_ = move_tip(tip_, kStepLength * action_direction(action), obstacle_);
   // Keep the distractors' speeds exactly constant: the solver's float rounding at a bounce
   // would otherwise let them drift over thousands of steps.
   for (size_t i = 0; i < distractors_.size(); ++i) {
@@ -125,11 +90,6 @@ void World::step(int action) {
     if (n > 0.0f) distractors_[i]->SetLinearVelocity((distractor_speed_[i] / n) * u);
   }
   world_->Step(kTimeStep, kVelocityIterations, kPositionIterations);
-}
-
-Vec2 World::tip() const {
-  const b2Vec2 p = tip_->GetPosition();
-  return {p.x, p.y};
 }
 
 Vec2 World::distractor(int i) const {

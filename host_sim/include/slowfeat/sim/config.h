@@ -29,25 +29,23 @@ struct Config {
 bool operator==(const Config& a, const Config& b);
 inline bool operator!=(const Config& a, const Config& b) { return !(a == b); }
 
-// Clearances the sampler and the validator demand (metres).
+// Clearances the sampler and the validator demand (metres). The tip moves as an exact disc
+// of radius kTipRadius (tip_motion.h), so these follow from the true geometry alone.
 struct ConfigLimits {
-  // Minimum gap between the obstacle and every table edge: keeps a corridor wider than the
-  // tip's Box2D disc plus the polygon skins on both sides (2 * (0.038 + 0.01) = 0.096 m), so
-  // the free space stays connected.
-  static constexpr double kObstacleEdgeGap = 0.10;
-  // Minimum gap between the start tip disc and the obstacle (more than the tip's collision
-  // margin plus Box2D's 1 cm skin, so the tip does not start in contact).
-  static constexpr double kTipObstacleGap = 0.02;
-  // Goal centre at least this far inside the table edges and from the obstacle, so that the
-  // tip (which keeps Box2D's ~1 cm skin from walls and obstacle) can reach within 5 cm.
-  static constexpr double kGoalEdgeMargin = 0.045;
+  // Minimum gap between the obstacle and every table edge: the tip disc's diameter
+  // (0.06 m) plus 1 cm, so the tip passes between the obstacle and any edge (its free space
+  // stays connected; tests/sim/tip_motion_test.cpp) with 5 mm to spare on either side.
+  static constexpr double kObstacleEdgeGap = 2 * kTipRadius + 0.01;
   static constexpr double kMinStartGoalDistance = 0.30;
   static constexpr double kMaxDistractorStep = 0.05;
 };
 
 // Throws std::invalid_argument naming the field ("config.goal", "config.distractor[1]...")
 // when the configuration breaks a constraint of SPEC section 2: something outside the
-// table, overlapping objects at start, start-goal distance below 30 cm, bad numbers.
+// table, overlapping objects at start, the obstacle closer than kObstacleEdgeGap to an
+// edge, start-goal distance below 30 cm, bad numbers. Every goal of a valid configuration
+// is reachable: its marker has the tip's radius and lies on the table and off the obstacle,
+// so its centre is a free tip position, and the free space is connected.
 // `what` prefixes the message (e.g. "configs.json: configs[3]").
 void validate_config(const Config& config, const std::string& what = "config");
 

@@ -1,5 +1,6 @@
 // Exact geometry of the twin: the obstacle as convex pieces, libccd intersection queries
-// (path_blocked, penetration) and Box2D b2Distance clearances. libccd 2.1 answers
+// (path_blocked, penetration), Box2D b2Distance clearances and an exact double-precision
+// point-polygon distance (for the tip's motion, tip_motion.h). libccd 2.1 answers
 // "do these intersect?" but has no separation distance, hence b2Distance for clearances.
 #pragma once
 
@@ -52,6 +53,10 @@ double disc_clearance(Vec2 centre, double radius, const ObstacleShape& obstacle)
 
 // Is `p` inside the polygon (boundary counts as inside)?
 bool contains(const ConvexPolygon& polygon, Vec2 p);
+
+// Exact distance (double precision) from `p` to the polygon, 0 inside or on it; the
+// polygon's point closest to `p` goes to `*closest` unless it is null.
+double distance_to_polygon(Vec2 p, const ConvexPolygon& polygon, Vec2* closest);
 
 }  // namespace sim
 }  // namespace sf
