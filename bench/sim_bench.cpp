@@ -42,7 +42,7 @@ void BM_EnvStep(benchmark::State& state) {
 }
 BENCHMARK(BM_EnvStep)->Arg(0)->Arg(1)->ArgName("task");
 
-// Physics alone: World::step (Box2D) with random actions.
+// Physics alone: World::step (exact tip motion + Box2D distractors) with random actions.
 void BM_Physics(benchmark::State& state) {
   const Task task = state.range(0) == 0 ? Task::kPrimary : Task::kSecondary;
   const std::vector<Config> configs = bench_configs(task);
