@@ -55,8 +55,8 @@ expect(["train", "--task", "primary", "--config", WORK + "/bad.json", "--out", W
 if os.path.exists(WORK + "/a"):
     failures.append("a refused command created its --out directory")
 # An existing run with another configuration: refused, differing keys named, nothing touched.
-expect(["train", "--task", "primary", "--out", run, "--seed", "9"] + TINY + ["--set", "dqn.double_dqn=true"], 1,
-       "another configuration", "seed: 1 -> 9", "dqn.double_dqn: false -> true", "new --out directory")
+expect(["train", "--task", "primary", "--out", run, "--seed", "9"] + TINY + ["--set", "dqn.double_dqn=false"], 1,
+       "another configuration", "seed: 1 -> 9", "dqn.double_dqn: true -> false", "new --out directory")
 # A directory that is not a run directory.
 other = os.path.join(WORK, "notes")
 os.makedirs(other)

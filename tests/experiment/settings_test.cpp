@@ -49,9 +49,9 @@ TEST(Settings, ErrorsNameTheSourceAndTheKey) {
             std::string::npos);
   EXPECT_NE(error_of([&] { s.apply_assignment("episodes", "--set"); }).find("not key=value"), std::string::npos);
   // A good override lands in the struct.
-  s.apply_assignment("dqn.double_dqn=true", "--set");
+  s.apply_assignment("dqn.double_dqn=false", "--set");
   s.apply_assignment("task=secondary", "--set");
-  EXPECT_TRUE(c.dqn.double_dqn);
+  EXPECT_FALSE(c.dqn.double_dqn);
   EXPECT_EQ(c.task, "secondary");
   c.dqn.replay_capacity = 8;
   EXPECT_NE(error_of([&] { sf::experiment::validate(c, "settings"); }).find("dqn.replay_capacity"), std::string::npos);
@@ -60,10 +60,10 @@ TEST(Settings, ErrorsNameTheSourceAndTheKey) {
 TEST(Settings, DifferingKeysListsEveryChange) {
   TrainConfig a, b;
   b.seed = 2;
-  b.dqn.double_dqn = true;
+  b.dqn.double_dqn = false;
   const auto diff = sf::experiment::differing_keys(sf::experiment::to_json(a), sf::experiment::to_json(b));
   ASSERT_EQ(diff.size(), 2u);
-  EXPECT_EQ(diff[0], "dqn.double_dqn: false -> true");
+  EXPECT_EQ(diff[0], "dqn.double_dqn: true -> false");
   EXPECT_EQ(diff[1], "seed: 1 -> 2");
   // Evaluation settings are not part of a run's identity.
   b = a;

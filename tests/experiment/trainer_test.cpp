@@ -156,7 +156,7 @@ TEST(Trainer, RefusesARunDirectoryWithAnotherConfiguration) {
   }
   TrainConfig other = tiny(2);
   other.seed = 5;
-  other.dqn.double_dqn = true;
+  other.dqn.double_dqn = false;
   RunDir dir(d);
   try {
     train(other, dir, {});
@@ -164,7 +164,7 @@ TEST(Trainer, RefusesARunDirectoryWithAnotherConfiguration) {
   } catch (const std::runtime_error& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("seed: 1 -> 5"), std::string::npos) << m;
-    EXPECT_NE(m.find("dqn.double_dqn: false -> true"), std::string::npos) << m;
+    EXPECT_NE(m.find("dqn.double_dqn: true -> false"), std::string::npos) << m;
     EXPECT_NE(m.find("new --out directory"), std::string::npos) << m;
   }
 }

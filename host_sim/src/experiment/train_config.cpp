@@ -8,7 +8,14 @@ namespace sf {
 namespace experiment {
 
 rl::DqnConfig TrainConfig::default_dqn() {
-  rl::DqnConfig c;  // SPEC section 3 values; epsilon_decay_steps 0 = auto (see epsilon_decay_steps())
+  // SPEC section 3 values, except two the paper leaves unstated, chosen by the learnability
+  // study (docs/learning.md): with the paper's reward the action gaps are ~0.1, and a target
+  // copied every 1,000 steps (250 gradient steps) chases its own noise; a 10,000-step period
+  // and double-DQN targets learn faster and generalise better. epsilon_decay_steps 0 = auto
+  // (see epsilon_decay_steps()).
+  rl::DqnConfig c;
+  c.target_update_every = 10000;
+  c.double_dqn = true;
   return c;
 }
 
