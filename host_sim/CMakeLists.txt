@@ -3,16 +3,16 @@ add_library(host_io STATIC
   src/io/files.cpp
   src/io/npy.cpp
 )
-target_include_directories(host_io PUBLIC include)
-target_link_libraries(host_io PRIVATE slowfeat_warnings)
+target_include_directories(host_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(host_io PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
 
 # Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
 add_library(host_net STATIC
   src/net/net_io.cpp
   src/net/thread_pool.cpp
 )
-target_include_directories(host_net PUBLIC include)
-target_link_libraries(host_net PUBLIC firmware_core host_io Threads::Threads PRIVATE slowfeat_warnings)
+target_include_directories(host_net PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(host_net PUBLIC firmware_core host_io Threads::Threads PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
 
 configure_file(app/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/slowfeat_version.h @ONLY)
 
@@ -42,8 +42,18 @@ add_library(host_sim STATIC
   src/io/gif.cpp
   src/io/episode_writer.cpp
 )
-target_include_directories(host_sim PUBLIC include)
+target_include_directories(host_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohmann_json::nlohmann_json
-                      PRIVATE ccd PNG::PNG slowfeat_warnings)
+                      PRIVATE ccd PNG::PNG $<BUILD_INTERFACE:slowfeat_warnings>)
 target_link_libraries(slowfeat PRIVATE host_sim)
 target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
+
+# Shared by the `slowfeat` program and the Python module (python/), so both compute the same
+# bits: the feature fits and projection files, batched forward passes, and the episode
+# schedule and batched stepping of environments (VecEnv, behind slowfeat.TwinVecEnv).
+add_library(host_features STATIC src/features/feature_fit.cpp)
+target_include_directories(host_features PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(host_features PUBLIC firmware_core host_io PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
+target_link_libraries(slowfeat PRIVATE host_features)
+target_sources(host_net PRIVATE src/net/net_forward.cpp)
+target_sources(host_sim PRIVATE src/sim/episode_source.cpp src/sim/vec_env.cpp)

@@ -114,3 +114,5 @@ add_test(NAME app.net.forward_rejects_float_frames
 set_tests_properties(app.net.forward_rejects_float_frames PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.net.info COMMAND slowfeat net info)
 set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")
+# The batched twin behind slowfeat.TwinVecEnv (python/): episodes, workers, autoreset.
+slowfeat_test(vec_env_test SOURCES sim/vec_env_test.cpp LIBS host_sim host_net)

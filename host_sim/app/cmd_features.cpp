@@ -14,12 +14,10 @@
 #include <vector>
 
 #include "commands.h"
-#include "slowfeat/core/blob.h"
-#include "slowfeat/core/rng.h"
 #include "slowfeat/features/batch.h"
 #include "slowfeat/features/incsfa.h"
-#include "slowfeat/features/moments.h"
 #include "slowfeat/features/projection.h"
+#include "slowfeat/host/feature_fit.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
 
@@ -45,13 +43,9 @@ Matrix read_samples(const std::string& path) {
   m.rows = a.shape[0];
   m.cols = a.shape[1];
   m.data.resize(m.rows * m.cols);
-  for (size_t i = 0; i < m.data.size(); ++i) {
-    const double v = a.holds<float>() ? a.data<float>(path)[i] : a.data<double>(path)[i];
-    if (!std::isfinite(v))
-      throw std::runtime_error(path + ": non-finite value at row " + std::to_string(i / m.cols) + ", column " +
-                               std::to_string(i % m.cols));
-    m.data[i] = static_cast<float>(v);
-  }
+  for (size_t i = 0; i < m.data.size(); ++i)
+    m.data[i] = a.holds<float>() ? a.data<float>(path)[i] : static_cast<float>(a.data<double>(path)[i]);
+  host::check_finite(m.data.data(), m.rows, m.cols, path);
   return m;
 }
 
@@ -63,41 +57,14 @@ std::vector<size_t> read_lengths(const std::string& path, size_t rows) {
     throw std::runtime_error(path + ": trajectory lengths must be integers, got '" + a.descr + "'");
   const std::vector<double> v = a.to_double(path);
   std::vector<size_t> out;
-  size_t total = 0;
   for (size_t i = 0; i < v.size(); ++i) {
     if (!(v[i] >= 1))
       throw std::runtime_error(path + ": trajectory " + std::to_string(i) + " has length " +
                                std::to_string(static_cast<long long>(v[i])) + " (must be >= 1)");
     out.push_back(static_cast<size_t>(v[i]));
-    total += out.back();
   }
-  if (total != rows)
-    throw std::runtime_error(path + ": lengths sum to " + std::to_string(total) + " but the input has " +
-                             std::to_string(rows) + " rows");
+  host::check_trajectory_lengths(out, rows, path);
   return out;
-}
-
-void check(const Status& s, const std::string& what) {
-  if (!s.is_ok()) throw std::runtime_error(what + ": " + s.message() + " (" + status_code_name(s.code()) + ")");
-}
-
-struct OwnedProjection {
-  std::vector<uint8_t> memory;
-  features::Projection proj;
-  OwnedProjection(uint32_t d, uint32_t k) : memory(features::Projection::arena_bytes(d, k)) {
-    Arena arena(memory.data(), memory.size());
-    Result<features::Projection> p = features::Projection::allocate(arena, d, k);
-    check(p.status(), "projection");
-    proj = p.value();
-  }
-};
-
-std::vector<uint8_t> serialise(const features::Projection& p) {
-  std::vector<uint8_t> blob(features::projection_blob_bytes(p.input_dim, p.output_dim));
-  const Result<size_t> n = features::save_projection(p, Span<uint8_t>(blob.data(), blob.size()));
-  check(n.status(), "saving the projection");
-  blob.resize(n.value());
-  return blob;
 }
 
 struct FitArgs {
@@ -119,53 +86,33 @@ void run_fit(const FitArgs& a) {
     throw UsageError("-k " + std::to_string(a.k) + ": must be between 1 and the input dimension " +
                      std::to_string(x.cols));
   const uint32_t d = static_cast<uint32_t>(x.cols);
-  OwnedProjection owned(d, a.k);
   features::FitReport report;
   const auto t0 = std::chrono::steady_clock::now();
-  if (a.method == "incsfa") {
-    features::IncSfaParams p;
-    p.input_dim = d;
-    p.output_dim = a.k;
-    p.whitening_dim = a.whitening_dim;
-    p.mca_eta = a.eta;
-    p.gamma = a.gamma;
-    std::vector<uint8_t> memory(features::IncSfa::arena_bytes(p));
-    Arena arena(memory.data(), memory.size());
-    Pcg32 rng(a.seed);
-    features::IncSfa inc;
-    check(inc.init(p, arena, rng), "incsfa (--whitening-dim, --eta, --gamma, -k)");
-    for (uint32_t e = 0; e < a.epochs; ++e) {
-      size_t start = 0;
-      for (size_t len : lengths) {
-        for (size_t t = 0; t < len; ++t) check(inc.update(x.data.data() + (start + t) * d), "incsfa update");
-        inc.end_trajectory();
-        start += len;
-      }
-    }
-    check(inc.export_projection(owned.proj), "incsfa export");
-    report.rank = inc.params().whitening_dim;
-  } else {
-    std::vector<double> storage(features::MomentsAccumulator::storage_doubles(d));
-    features::MomentsAccumulator m;
-    check(m.init(Span<double>(storage.data(), storage.size()), d, /*derivatives=*/a.method == "sfa"), "moments");
-    size_t start = 0;
-    for (size_t len : lengths) {
-      check(m.add_block(x.data.data() + start * d, len, d), "moments");
-      m.end_trajectory();
-      start += len;
+  host::OwnedProjection owned = [&] {
+    if (a.method == "incsfa") {
+      features::IncSfaParams p;
+      p.input_dim = d;
+      p.output_dim = a.k;
+      p.whitening_dim = a.whitening_dim;
+      p.mca_eta = a.eta;
+      p.gamma = a.gamma;
+      host::IncSfaLearner inc(p, a.seed, "incsfa (--whitening-dim, --eta, --gamma, -k)");
+      for (uint32_t e = 0; e < a.epochs; ++e) inc.update_trajectories(x.data.data(), lengths);
+      report.rank = inc.state().params().whitening_dim;
+      return inc.projection();
     }
     features::FitOptions opt;
     opt.k = a.k;
     opt.rank_threshold = a.rank_threshold;
-    const Status s = a.method == "pca" ? features::fit_pca(m, opt, owned.proj, &report)
-                                       : features::fit_sfa(m, opt, owned.proj, &report);
-    check(s, a.method + " on " + a.input);
-  }
+    const features::ProjectionMethod method =
+        a.method == "pca" ? features::ProjectionMethod::kPca : features::ProjectionMethod::kSfa;
+    return host::fit_exact(method, x.data.data(), d, lengths, opt, &report, a.method + " on " + a.input);
+  }();
   const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<float> y(x.rows * a.k);
   features::project_rows_gemm(owned.proj, x.data.data(), x.rows, y.data());
   // Everything is computed: only now touch the output directory.
-  const std::vector<uint8_t> blob = serialise(owned.proj);
+  const std::vector<uint8_t> blob = host::projection_blob(owned.proj);
   host::make_directories(a.out);
   host::write_file_atomic(a.out + "/projection.sfb", blob.data(), blob.size());
   host::write_npy<float>(a.out + "/mean.npy", {d}, owned.proj.mean.data());
@@ -192,15 +139,9 @@ struct ApplyArgs {
 };
 
 void run_apply(const ApplyArgs& a) {
-  const std::vector<uint8_t> bytes = host::read_file(a.projection);
-  const Result<BlobReader> reader =
-      BlobReader::open(Span<const uint8_t>(bytes.data(), bytes.size()), features::kProjectionBlobKind);
-  check(reader.status(), a.projection);
-  uint32_t d = 0, k = 0;
-  features::ProjectionMethod method = features::ProjectionMethod::kPca;
-  check(features::peek_projection(reader.value(), &d, &k, &method), a.projection);
-  OwnedProjection owned(d, k);
-  check(features::load_projection(reader.value(), owned.proj), a.projection);
+  const host::OwnedProjection owned = host::read_projection_file(a.projection);
+  const uint32_t d = owned.proj.input_dim, k = owned.proj.output_dim;
+  const features::ProjectionMethod method = owned.proj.method;
   const Matrix x = read_samples(a.input);
   if (x.cols != d)
     throw std::runtime_error(a.input + ": has " + std::to_string(x.cols) + " columns but the projection expects " +
@@ -211,7 +152,7 @@ void run_apply(const ApplyArgs& a) {
     std::vector<uint8_t> memory(features::QuantizedProjection::arena_bytes(d, k));
     Arena arena(memory.data(), memory.size());
     features::QuantizedProjection q;
-    check(q.init(owned.proj, arena), "Q15 projection");
+    host::check_status(q.init(owned.proj, arena), "Q15 projection");
     std::vector<float> yq(k), bound(k);
     double max_err = 0, max_bound = 0, max_abs = 0;
     for (size_t r = 0; r < x.rows; ++r) {

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "commands.h"
-#include "slowfeat/core/fpu.h"
 #include "slowfeat/core/rng.h"
+#include "slowfeat/host/net_forward.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/nn/cnn.h"
@@ -28,17 +28,6 @@ nn::CnnShape config_shape(const std::string& name, uint32_t extra) {
   if (name == "paper") return nn::with_extra(nn::kPaperCnn, extra);
   if (name == "compact") return nn::with_extra(nn::kCompactCnn, extra);
   throw UsageError("--config: unknown configuration '" + name + "' (paper, compact)");
-}
-
-bool is_directory_weights(const std::string& path) {
-  // A model file is a regular file; an .npy directory holds 0.weight.npy.
-  std::FILE* f = std::fopen((path + "/0.weight.npy").c_str(), "rb");
-  if (f) std::fclose(f);
-  return f != nullptr;
-}
-
-host::CnnModel load_weights(const std::string& path) {
-  return is_directory_weights(path) ? host::import_cnn_npy(path) : host::read_cnn_model(path);
 }
 
 void print_info(const nn::CnnShape& s, uint32_t batch, uint32_t replay) {
@@ -65,7 +54,7 @@ void print_info(const nn::CnnShape& s, uint32_t batch, uint32_t replay) {
 
 void run_forward(const std::string& weights, const std::string& frames_path, const std::string& features_path,
                  const std::string& out, std::string hidden_out) {
-  const host::CnnModel m = load_weights(weights);
+  const host::CnnModel m = host::load_cnn_weights(weights);
   const nn::CnnShape& s = m.shape;
   const host::NpyArray frames = host::read_npy(frames_path);
   if (!frames.holds<uint8_t>()) throw std::runtime_error("--frames '" + frames_path + "': expected uint8, found " + frames.descr);
@@ -87,26 +76,9 @@ void run_forward(const std::string& weights, const std::string& frames_path, con
   } else if (!features_path.empty()) {
     throw UsageError("--features given, but the network takes no external features");
   }
-  enable_flush_to_zero();
-  const uint32_t batch = 32;
-  std::vector<uint8_t> memory(nn::CnnWorkspace::arena_bytes(s, batch, false) + 64);
-  Arena arena(memory.data(), memory.size());
-  nn::CnnWorkspace ws;
-  const Status st = ws.init(s, batch, false, arena);
-  if (!st.is_ok()) throw std::runtime_error(std::string("net forward: ") + st.message());
   std::vector<float> q(n * s.actions), h(n * s.hidden);
-  const uint8_t* base = frames.data<uint8_t>(frames_path);
-  std::vector<const uint8_t*> ptrs(batch);
-  for (size_t i0 = 0; i0 < n; i0 += batch) {
-    const uint32_t b = static_cast<uint32_t>(n - i0 < batch ? n - i0 : batch);
-    for (uint32_t i = 0; i < b; ++i) ptrs[i] = base + (i0 + i) * s.frame_bytes();
-    nn::cnn_load_frames(s, ptrs.data(), b, ws.x0);
-    nn::cnn_forward(s, m.params.data(), b, s.extra ? feats.data() + i0 * s.extra : nullptr, ws);
-    for (uint32_t i = 0; i < b; ++i) {
-      for (uint32_t a = 0; a < s.actions; ++a) q[(i0 + i) * s.actions + a] = ws.q[i * s.actions + a];
-      for (uint32_t k = 0; k < s.hidden; ++k) h[(i0 + i) * s.hidden + k] = ws.z[static_cast<size_t>(i) * s.head_in() + k];
-    }
-  }
+  host::CnnRunner runner(m);
+  runner.forward(frames.data<uint8_t>(frames_path), n, s.extra ? feats.data() : nullptr, q.data(), h.data());
   if (hidden_out.empty()) {
     hidden_out = out;
     const size_t dot = hidden_out.rfind(".npy");

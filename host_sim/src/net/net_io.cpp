@@ -1,6 +1,7 @@
 #include "slowfeat/host/net_io.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -126,6 +127,13 @@ CnnModel read_cnn_model(const std::string& path) {
     if (!s.is_ok()) throw std::runtime_error("'" + path + "': tensor " + nn::cnn_tensor_name(i) + ": " + s.message());
   }
   return m;
+}
+
+CnnModel load_cnn_weights(const std::string& path) {
+  // A model file is a regular file; an .npy directory holds 0.weight.npy.
+  std::FILE* f = std::fopen((path + "/0.weight.npy").c_str(), "rb");
+  if (f) std::fclose(f);
+  return f ? import_cnn_npy(path) : read_cnn_model(path);
 }
 
 }  // namespace host

@@ -28,6 +28,9 @@ void export_cnn_npy(const std::string& dir, const CnnModel& model);
 // ("dqn-learner") and returns its online network.
 void write_cnn_model(const std::string& path, const CnnModel& model);
 CnnModel read_cnn_model(const std::string& path);
+// Either form: a directory holding 0.weight.npy is read as .npy tensors, anything else as a
+// model blob or learner checkpoint.
+CnnModel load_cnn_weights(const std::string& path);
 
 }  // namespace host
 }  // namespace sf
