@@ -15,10 +15,13 @@ target_compile_options(slowfeat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                        -Wnon-virtual-dtor -Wcast-qual $<$<BOOL:${SLOWFEAT_WERROR}>:-Werror>)
 
 if(CMAKE_CROSSCOMPILING)
-  # Controller build: firmware_core and the board images only.
-  set(SLOWFEAT_EIGEN_INCLUDE /usr/include/eigen3 CACHE PATH "Eigen 3.4 headers for the controller build")
+  # Controller build: firmware_core and the board images only. Eigen is header-only and the
+  # same for every target, so its package config may come from the build machine.
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE CMAKE_FIND_ROOT_PATH_BOTH)
   enable_testing()
   add_subdirectory(firmware_core)
+  include(cmake/package.cmake)
+  add_subdirectory(tests/package)
   return()
 endif()
 
@@ -41,3 +44,5 @@ add_subdirectory(firmware_core)
 add_subdirectory(host_sim)
 add_subdirectory(tests)
 add_subdirectory(bench)
+include(cmake/package.cmake)
+add_subdirectory(tests/package)

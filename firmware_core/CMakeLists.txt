@@ -20,14 +20,11 @@ add_library(firmware_core STATIC
   src/rl/dqn.cpp
   src/rl/replay.cpp
 )
-target_include_directories(firmware_core PUBLIC include)
+target_include_directories(firmware_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:include>)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
-target_link_libraries(firmware_core PRIVATE slowfeat_warnings)
-if(CMAKE_CROSSCOMPILING)
-  target_include_directories(firmware_core SYSTEM PUBLIC ${SLOWFEAT_EIGEN_INCLUDE})
-else()
-  target_link_libraries(firmware_core PUBLIC Eigen3::Eigen)
-endif()
+target_link_libraries(firmware_core PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
+target_link_libraries(firmware_core PUBLIC Eigen3::Eigen)
 
 # The nn kernels decide the host's training speed: without AVX2/AVX-512 + FMA, Eigen's GEMM
 # runs at a quarter of the core's FP32 peak. They are compiled for SLOWFEAT_NN_ARCH (default
@@ -62,5 +59,12 @@ target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fsta
 target_link_libraries(firmware_selftest PUBLIC firmware_core PRIVATE slowfeat_warnings)
 
 if(CMAKE_CROSSCOMPILING)
+  # The heap trap (slowfeat/core/heap_trap.h): objects plus the link options that route every
+  # allocator entry point to them. Board images link it; firmware projects opt in.
+  add_library(firmware_heap_trap OBJECT targets/heap_trap.cpp)
+  target_include_directories(firmware_heap_trap PRIVATE include)
+  target_link_libraries(firmware_heap_trap PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
+  target_link_options(firmware_heap_trap INTERFACE "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r")
+  set_target_properties(firmware_heap_trap PROPERTIES EXPORT_NAME heap_trap)
   add_subdirectory(targets/mps2_an500)
 endif()

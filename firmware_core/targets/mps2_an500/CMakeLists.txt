@@ -3,9 +3,15 @@ set(BOARD_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 set(QEMU_RUN ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh)
 
 add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp call_main.c)
-target_include_directories(board_mps2_an500 PUBLIC .)
+target_include_directories(board_mps2_an500 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:include/slowfeat/board/mps2_an500>
+                           PRIVATE ${PROJECT_SOURCE_DIR}/firmware_core/include)
 target_compile_options(board_mps2_an500 PRIVATE -fstack-usage)
-target_link_libraries(board_mps2_an500 PRIVATE slowfeat_warnings)
+target_link_libraries(board_mps2_an500 PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
+# Whoever links the board gets its memory map, and its vector table even from the archive.
+target_link_options(board_mps2_an500 INTERFACE
+                    -T$<BUILD_INTERFACE:${BOARD_LD}>$<INSTALL_INTERFACE:$<INSTALL_PREFIX>/share/slowfeat/mps2_an500.ld>
+                    "LINKER:--undefined=g_vector_table")
 
 # slowfeat_board_image(NAME SOURCES... [DEFINES ...]): a linked image with the heap trap.
 function(slowfeat_board_image name)
@@ -16,10 +22,8 @@ function(slowfeat_board_image name)
   target_compile_options(${name} PRIVATE -fstack-usage)
   # --whole-archive keeps the vector table and handlers that nothing references by name.
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} -Wl,--whole-archive board_mps2_an500 -Wl,--no-whole-archive
-                        slowfeat_warnings m)
-  target_link_options(${name} PRIVATE -T${BOARD_LD} -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map
-                      -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=_malloc_r
-                      -Wl,--print-memory-usage)
+                        firmware_heap_trap slowfeat_warnings m)
+  target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map -Wl,--print-memory-usage)
 endfunction()
 
 slowfeat_board_image(selftest SOURCES selftest_main.cpp LIBS firmware_selftest)

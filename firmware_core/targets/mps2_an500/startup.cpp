@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "semihosting.h"
+#include "slowfeat/core/heap_trap.h"
 
 extern "C" {
 extern uint32_t __stack_top;
@@ -83,19 +84,14 @@ extern "C" void Reset_Handler() {
   sf::board::semihost_exit(sf_call_main());
 }
 
-// Heap policy: firmware links no working allocator. The image is linked with
-// -Wl,--wrap=malloc,... so every allocation (operator new included, which calls malloc)
-// lands here and ends the run loudly; _sbrk refuses memory for anything that slips past.
+// Heap policy: images link the heap trap (slowfeat/core/heap_trap.h), which sends every
+// allocation here; _sbrk refuses memory for anything that slips past the wrapped entry points.
 extern "C" {
-[[noreturn]] static void heap_trap(const char* what) {
+void sf_heap_trap(const char* what) {
   sf::board::semihost_write("FATAL: heap use on the controller (");
   sf::board::semihost_write(what);
   sf::board::semihost_write("); firmware_core must not allocate\n");
   sf::board::semihost_exit(kHeapExitStatus);
 }
-void* __wrap_malloc(size_t) { heap_trap("malloc"); }
-void* __wrap_calloc(size_t, size_t) { heap_trap("calloc"); }
-void* __wrap_realloc(void*, size_t) { heap_trap("realloc"); }
-void* __wrap__malloc_r(void*, size_t) { heap_trap("_malloc_r"); }
-void* _sbrk(ptrdiff_t) { heap_trap("_sbrk"); }
+void* _sbrk(ptrdiff_t) { sf_heap_trap("_sbrk"); }
 }

@@ -1,0 +1,52 @@
+# The installed package as its users meet it: `cmake --install` into a prefix inside the build
+# tree, then consumer projects configured against that prefix alone (find_package), built and
+# run; on the host also `import slowfeat` from the installed Python package.
+set(package_prefix ${CMAKE_BINARY_DIR}/package-test/prefix)
+add_test(NAME package.install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPREFIX=${package_prefix}
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_check.cmake)
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP slowfeat_package)
+
+# The consumer tests pass on the program's own verdict ("ok"; a regular expression overrides
+# the exit status in CTest). Consumer builds use this build's compiler, build type and flags (the sanitizer flags in
+# host-asan), nothing from this project's CMake state.
+set(consumer_options -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}")
+if(CMAKE_CROSSCOMPILING)
+  # A cross build looks for packages below CMAKE_FIND_ROOT_PATH only.
+  list(APPEND consumer_options -DCMAKE_TOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE} -DCMAKE_FIND_ROOT_PATH=${package_prefix})
+  set(consumer cortex_m7)
+  set(run_consumer ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh ${CMAKE_CURRENT_BINARY_DIR}/cortex_m7/consumer.elf)
+  set(consumer_output "consumer: forward q\\[0\\] = .* incsfa: 16 samples, .*: ok")
+else()
+  list(APPEND consumer_options -DCMAKE_PREFIX_PATH=${package_prefix})
+  set(consumer host)
+  set(run_consumer ${CMAKE_CURRENT_BINARY_DIR}/host/consumer)
+  set(consumer_output "consumer: 24 frames from the twin, forward q\\[0\\] = .* incsfa: 24 samples, .*: ok")
+endif()
+add_test(NAME package.consumer_${consumer}
+         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/${consumer}
+                 ${CMAKE_CURRENT_BINARY_DIR}/${consumer} --build-generator ${CMAKE_GENERATOR}
+                 --build-makeprogram ${CMAKE_MAKE_PROGRAM} --build-options ${consumer_options}
+                 --test-command ${run_consumer})
+set_tests_properties(package.consumer_${consumer} PROPERTIES FIXTURES_REQUIRED slowfeat_package
+                     FIXTURES_SETUP slowfeat_consumer PASS_REGULAR_EXPRESSION "${consumer_output}")
+if(CMAKE_CROSSCOMPILING)
+  # The consumer image links no allocator, and one that allocates hits the package's heap trap.
+  add_test(NAME package.consumer_cortex_m7.no_allocator_linked
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/check_no_allocator.sh ${CMAKE_CURRENT_BINARY_DIR}/cortex_m7/consumer.elf)
+  add_test(NAME package.consumer_cortex_m7.heap_use_traps
+           COMMAND ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh --expect-exit 99 ${CMAKE_CURRENT_BINARY_DIR}/cortex_m7/heap_probe.elf)
+  set_tests_properties(package.consumer_cortex_m7.no_allocator_linked package.consumer_cortex_m7.heap_use_traps
+                       PROPERTIES FIXTURES_REQUIRED slowfeat_consumer)
+  set_tests_properties(package.consumer_cortex_m7.heap_use_traps PROPERTIES
+                       PASS_REGULAR_EXPRESSION "FATAL: heap use on the controller \\(malloc\\).*exit status 99, as expected")
+endif()
+
+if(TARGET slowfeat_python)
+  add_test(NAME package.python_import
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_import.py ${package_prefix}
+                   ${SLOWFEAT_PYTHON_INSTALL_DIR})
+  set_tests_properties(package.python_import PROPERTIES FIXTURES_REQUIRED slowfeat_package
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()
