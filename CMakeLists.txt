@@ -28,6 +28,11 @@ endif()
 if(SLOWFEAT_NATIVE)
   add_compile_options(-march=native)
 endif()
+# The Python module (python/) links the static libraries into a shared object, which needs
+# position-independent code; without semantic interposition GCC still inlines and
+# specialises within a library as it does for the executables' default -fPIE.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(box2d REQUIRED)
@@ -42,6 +47,7 @@ find_package(benchmark REQUIRED)
 enable_testing()
 add_subdirectory(firmware_core)
 add_subdirectory(host_sim)
+add_subdirectory(python)
 add_subdirectory(tests)
 add_subdirectory(bench)
 include(cmake/package.cmake)

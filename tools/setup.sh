@@ -15,6 +15,7 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
   qemu-system-arm
   python3 python3-numpy python3-matplotlib
+  python3-dev pybind11-dev python3-pybind11
 )
 peer_packages=(python3-torch python3-mdp python3-sklearn python3-threadpoolctl libopenblas0-pthread)
 
