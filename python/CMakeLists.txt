@@ -52,4 +52,17 @@ install(TARGETS slowfeat_python LIBRARY DESTINATION ${SLOWFEAT_PYTHON_INSTALL_DI
 list(TRANSFORM SLOWFEAT_PYTHON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/slowfeat/)
 install(FILES ${SLOWFEAT_PYTHON_SOURCES} DESTINATION ${SLOWFEAT_PYTHON_INSTALL_DIR}/slowfeat)
 
+# What a test must add to the environment of /usr/bin/python3 to import a sanitized module
+# (host-asan): the interpreter is not instrumented, so the sanitizer runtimes are preloaded;
+# CPython does not free all its memory at exit, so leak checking is off.
+set(sanitizer_env "")
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE ubsan_lib
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(sanitizer_env "LD_PRELOAD=${asan_lib}:${ubsan_lib}" "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+set(SLOWFEAT_PYTHON_SANITIZER_ENV "${sanitizer_env}" CACHE INTERNAL "environment for Python tests of this build")
+
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/python ${CMAKE_BINARY_DIR}/tests/python)

@@ -234,6 +234,7 @@ class TwinVecEnv {
       py::array view(f.dtype, f.shape, {}, f.data, owner);
       view.attr("setflags")(py::arg("write") = false);
       views_.push_back(view);
+      names_.emplace_back(f.name);
     }
   }
 
@@ -321,8 +322,7 @@ class TwinVecEnv {
   }
   py::dict infos() const {
     py::dict d;
-    const std::vector<BatchField> fields = batch_fields(vec_->batch(), vec_->size());
-    for (size_t i = kFirstInfoField; i < fields.size(); ++i) d[fields[i].name] = output(i);
+    for (size_t i = kFirstInfoField; i < views_.size(); ++i) d[names_[i]] = output(i);
     return d;
   }
 
@@ -331,7 +331,8 @@ class TwinVecEnv {
   bool started_ = false;
   std::unique_ptr<host::ThreadPool> pool_;
   std::shared_ptr<sim::VecEnv> vec_;
-  std::vector<py::array> views_;
+  std::vector<py::array> views_;  // one per batch_fields() entry, in that order
+  std::vector<py::str> names_;
   std::vector<int> actions_;
   std::atomic<bool> busy_{false};
 };

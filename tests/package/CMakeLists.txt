@@ -44,9 +44,10 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 
 if(TARGET slowfeat_python)
+  set(python_env PYTHONDONTWRITEBYTECODE=1 ${SLOWFEAT_PYTHON_SANITIZER_ENV})
   add_test(NAME package.python_import
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_import.py ${package_prefix}
                    ${SLOWFEAT_PYTHON_INSTALL_DIR})
   set_tests_properties(package.python_import PROPERTIES FIXTURES_REQUIRED slowfeat_package
-                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+                       ENVIRONMENT "${python_env}")
 endif()
