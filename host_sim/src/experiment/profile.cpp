@@ -39,12 +39,14 @@ ExperimentProfile named_profile(const std::string& name) {
   if (name == "paper") return p;
   if (name != "quick") throw std::invalid_argument("profile: unknown profile '" + name + "' (quick, paper)");
   // The whole pipeline with every figure in at most 30 minutes on a 2-core machine
-  // (docs/experiment.md explains the numbers): a short source run, N in {20, 50}, one seed,
-  // shorter target runs evaluated with fewer results.
-  p.source.episodes = 400;
+  // (docs/experiment.md explains the numbers and what they can show): a short source run on
+  // both cores (it runs alone; the grid fills the cores with jobs), N in {20, 50}, one seed,
+  // short target runs evaluated with fewer results.
+  p.source.episodes = 300;
   p.source.checkpoint_every = 100;
-  p.target.episodes = 300;
-  p.target.checkpoint_every = 100;
+  p.source.threads = 2;
+  p.target.episodes = 150;
+  p.target.checkpoint_every = 50;
   for (TrainConfig* c : {&p.source, &p.target}) {
     c->evaluation.validation_results = 2;
     c->evaluation.test_results = 3;
