@@ -40,14 +40,22 @@ def main():
     a = ap.parse_args()
     print("| setting | seeds | best episode | % path all / blocked / free | success % all / blocked / free | stuck % |")
     print("| --- | --- | --- | --- | --- | --- |")
+    first = None
     for s in a.settings:
         label, dirs = s.split("=", 1)
+        first = first or dirs.split(",")[0]
         rs = [best_result(d, a.every) for d in dirs.split(",")]
         col = lambda k: [r[k] for r in rs]
         print(f"| {label} | {len(rs)} | {', '.join(str(r['episode']) for r in rs)} | "
               f"{cell(col('path_pct_all'))} / {cell(col('path_pct_blocked'))} / {cell(col('path_pct_free'))} | "
               f"{cell(col('success_pct_all'))} / {cell(col('success_pct_blocked'))} / {cell(col('success_pct_free'))} | "
               f"{cell(col('stuck_pct_all'))} |")
+    # The reference policies on the same test sets and seeds (the first run's evaluation).
+    ref = json.load(open(os.path.join(first, "evaluation.json")))["reference"]
+    for name in ("random", "scripted"):
+        t = ref[name]["test"]
+        v = lambda m: " / ".join(f"{t[g][m]['mean']:.1f}" for g in ("all", "blocked", "free"))
+        print(f"| *{name} policy* | - | - | {v('path_pct')} | {v('success_pct')} | {t['all']['stuck_pct']['mean']:.1f} |")
 
 
 if __name__ == "__main__":
