@@ -39,7 +39,7 @@ def main():
         sys.exit(f"learning_curve.py: cannot read {path}: {e}")
     cps = ev["checkpoints"]
     x = [c["episode"] for c in cps]
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = plt.subplots(figsize=(8.0, 4.0))
     for group, style in (("all", "-o"), ("blocked", ":^"), ("free", ":v")):
         m = [c["test"][group]["path_pct"]["mean"] for c in cps]
         s = [c["test"][group]["path_pct"]["std"] for c in cps]
@@ -58,9 +58,11 @@ def main():
     ax.set_ylim(0, 100)
     ax.set_title(f"{ev['task']} task: {os.path.basename(os.path.abspath(a.run_dir))}", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right")
+    # Outside the axes: inside, it hides the curves or the best-checkpoint mark.
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     out = a.out or os.path.join(a.run_dir, "evaluation", "learning_curve.png")
     os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+    fig.tight_layout()
     save_atomic(fig, out)
 
 
