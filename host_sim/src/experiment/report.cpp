@@ -222,7 +222,7 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "\n\n";
 
   md << "### Welch's t-test between modes\n\n"
-        "p-values (two-sided) over the pooled test results, as the paper computes them; in brackets over the "
+        "p-values (two-sided) over the pooled test results, as the paper computes them; in parentheses over the "
         "per-seed means when both sides have at least two seeds. The paper: SFA vs full p = 0.082 (N = 50), 0.022 "
         "(N = 100), 0.041 (N = 200).\n\n| pair |";
   for (uint32_t n : configs) md << " N = " << n << " |";
@@ -244,7 +244,7 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
                 kPaperSfaVsFullP.count(n))
               cellv += "; paper " + fmt_p(kPaperSfaVsFullP.at(n));
           }
-        md << cellv << "|";
+        md << cellv << " |";
       }
       md << "\n";
     }
