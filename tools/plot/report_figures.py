@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 COLOURS = {"none": "tab:grey", "full": "tab:blue", "pca": "tab:green", "sfa": "tab:red", "incsfa": "tab:purple"}
@@ -55,6 +56,7 @@ def transfer_vs_configs(stats, out):
     ax.set_xscale("log")
     ax.set_xticks(configs)
     ax.set_xticklabels([str(n) for n in configs])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # only the N of the grid
     ax.set_xlabel("training configurations N (secondary task)")
     ax.set_ylabel("test % of the path covered")
     ax.set_ylim(0, 100)
