@@ -20,15 +20,11 @@ void add_plan_command(CLI::App& app, ExitStatus&) {
   add_profile_options(cmd, *o);
   cmd->add_option("--program", *program, "slowfeat executable the job lines call (default: this one)");
   cmd->callback([o, program] {
-    experiment::ExperimentProfile p = resolve_profile(*o);
-    if (o->list) {
-      std::printf("settings of profile %s:\n%s", p.name.c_str(), experiment::settings_of(p).describe().c_str());
-      return;
-    }
-    std::unique_ptr<experiment::RunDir> dir;
-    const std::string root = prepare_experiment_root(*o, p, &dir);
-    const std::vector<experiment::Job> plan = experiment::plan_jobs(p, root);
-    experiment::write_plan(p, plan, root, program->empty() ? self_program() : *program);
+    PreparedPlan prepared;
+    if (!prepare_plan(*o, program->empty() ? self_program() : *program, &prepared)) return;
+    const experiment::ExperimentProfile& p = prepared.profile;
+    const std::string& root = prepared.root;
+    const std::vector<experiment::Job>& plan = prepared.jobs;
     uint32_t stages = 0;
     for (const experiment::Job& j : plan) stages = std::max(stages, j.stage + 1);
     std::printf(

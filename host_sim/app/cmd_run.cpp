@@ -25,16 +25,12 @@ void add_run_command(CLI::App& app, ExitStatus& exit) {
   add_profile_options(cmd, *o);
   cmd->add_option("--jobs", *jobs, "jobs run at a time (default: the number of cores)")->check(CLI::Range(1u, 256u));
   cmd->callback([o, jobs, &exit] {
-    experiment::ExperimentProfile p = resolve_profile(*o);
-    if (o->list) {
-      std::printf("settings of profile %s:\n%s", p.name.c_str(), experiment::settings_of(p).describe().c_str());
-      return;
-    }
-    std::unique_ptr<experiment::RunDir> dir;
-    const std::string root = prepare_experiment_root(*o, p, &dir);
-    const std::vector<experiment::Job> plan = experiment::plan_jobs(p, root);
     const std::string program = self_program();
-    experiment::write_plan(p, plan, root, program);
+    PreparedPlan prepared;
+    if (!prepare_plan(*o, program, &prepared)) return;
+    const experiment::ExperimentProfile& p = prepared.profile;
+    const std::string& root = prepared.root;
+    const std::vector<experiment::Job>& plan = prepared.jobs;
     std::printf("run: profile %s, %zu jobs, %u at a time; plan: %s/plan/jobs.tsv, logs: %s/logs/\n", p.name.c_str(),
                 plan.size(), *jobs, root.c_str(), root.c_str());
     experiment::RunnerOptions ro;

@@ -1,5 +1,6 @@
 #include "profile_options.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "commands.h"
@@ -62,6 +63,19 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
 }
 
 std::string self_program() { return std::filesystem::canonical("/proc/self/exe").string(); }
+
+bool prepare_plan(const ProfileOptions& o, const std::string& program, PreparedPlan* out) {
+  out->profile = resolve_profile(o);
+  if (o.list) {
+    std::printf("settings of profile %s:\n%s", out->profile.name.c_str(),
+                experiment::settings_of(out->profile).describe().c_str());
+    return false;
+  }
+  out->root = prepare_experiment_root(o, out->profile, &out->dir);
+  out->jobs = experiment::plan_jobs(out->profile, out->root);
+  experiment::write_plan(out->profile, out->jobs, out->root, program);
+  return true;
+}
 
 }  // namespace app
 }  // namespace sf

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "slowfeat/experiment/plan.h"
 #include "slowfeat/experiment/profile.h"
 #include "slowfeat/experiment/run_dir.h"
 
@@ -31,6 +32,17 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
                                     std::unique_ptr<experiment::RunDir>* dir);
 // The absolute path of the running slowfeat executable (the jobs' program).
 std::string self_program();
+
+// What `run` and `plan` share before they differ: the resolved profile, its locked run root
+// and the job list, written to ROOT/plan/ with `program` in the command lines. Returns false
+// after printing the settings when --list-settings was given (nothing written).
+struct PreparedPlan {
+  experiment::ExperimentProfile profile;
+  std::unique_ptr<experiment::RunDir> dir;  // holds the root's lock while the command runs
+  std::string root;
+  std::vector<experiment::Job> jobs;
+};
+bool prepare_plan(const ProfileOptions& o, const std::string& program, PreparedPlan* out);
 
 }  // namespace app
 }  // namespace sf
