@@ -140,3 +140,9 @@ add_test(NAME app.run_pipeline_end_to_end
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/pipeline_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_pipeline)
 set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)
+# Failure behaviour (issue 11): determinism across two runs, SIGKILL at random points, numerical
+# and resource faults; tests/experiment/*_e2e.py say what each proves.
+add_test(NAME app.run_deterministic
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/determinism_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_determinism)
+set_tests_properties(app.run_deterministic PROPERTIES TIMEOUT 900)
