@@ -78,6 +78,7 @@ add_library(host_experiment STATIC
   src/experiment/evaluator.cpp
   src/experiment/protocol.cpp
   src/experiment/trainer.cpp
+  src/experiment/numeric_faults.cpp
   src/experiment/source_features.cpp
   src/experiment/transfer.cpp
   src/experiment/collect.cpp

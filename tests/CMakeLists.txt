@@ -146,3 +146,13 @@ add_test(NAME app.run_deterministic
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/determinism_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_determinism)
 set_tests_properties(app.run_deterministic PROPERTIES TIMEOUT 900)
+add_test(NAME app.train_killed_resumes_untorn
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/kill_resume_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_BINARY_DIR}/app_kill_resume 20)
+add_test(NAME app.numeric_fault_stops_job
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/numeric_fault_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_numeric_fault)
+add_test(NAME app.resource_faults
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/resource_faults_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_BINARY_DIR}/app_resource_faults)
+set_tests_properties(app.train_killed_resumes_untorn app.numeric_fault_stops_job app.resource_faults PROPERTIES TIMEOUT 600)

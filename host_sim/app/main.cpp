@@ -1,4 +1,5 @@
 // slowfeat: the experiment program (twin, network, features, transfer experiments).
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -6,6 +7,10 @@
 #include "slowfeat_version.h"
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (RLIMIT_FSIZE, e.g. a quota'd batch system) the kernel would kill
+  // the process with SIGXFSZ mid-write; ignored, the write fails with EFBIG instead and the
+  // program reports which file could not be written, like a full disk (ENOSPC).
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"slowfeat: learn a skill, compress it into slow features, transfer them (host tools)"};
   app.set_version_flag("--version", std::string("slowfeat ") + SLOWFEAT_VERSION);
   app.require_subcommand(1);

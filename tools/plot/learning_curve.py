@@ -16,14 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def save_atomic(fig, path):
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    fig.savefig(tmp, dpi=120, bbox_inches="tight")
-    with open(tmp, "rb") as f:
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+from atomic_png import save_png_atomic  # noqa: E402
 
 
 def main():
@@ -63,7 +56,7 @@ def main():
     out = a.out or os.path.join(a.run_dir, "evaluation", "learning_curve.png")
     os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
     fig.tight_layout()
-    save_atomic(fig, out)
+    save_png_atomic(fig, out, dpi=120)
 
 
 if __name__ == "__main__":

@@ -20,17 +20,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
+from atomic_png import save_png_atomic  # noqa: E402
 
 COLOURS = {"none": "tab:grey", "full": "tab:blue", "pca": "tab:green", "sfa": "tab:red", "incsfa": "tab:purple"}
 
 
 def save(fig, path):
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    with open(tmp, "rb") as f:
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    save_png_atomic(fig, path, dpi=110)
 
 
 def reference_lines(ax, stats):

@@ -170,7 +170,10 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
         ++result.failed;
         const std::string why = WIFEXITED(st) ? "exit status " + std::to_string(WEXITSTATUS(st))
                                               : "signal " + std::to_string(WTERMSIG(st));
-        const std::string f = j.id + ": " + why + " (log: " + root + "/logs/" + j.id + ".log)";
+        // The job's last words (its "slowfeat: error: ..." line) name the cause in the summary.
+        const std::string log = root + "/logs/" + j.id + ".log";
+        const std::string last = last_line(log);
+        const std::string f = j.id + ": " + why + (last.empty() ? "" : ": " + last) + " (log: " + log + ")";
         result.failures.push_back(f);
         status.message("run: FAILED " + f);
       }

@@ -65,7 +65,7 @@ void RunDir::create_and_lock() {
   host::make_directories(path_);
   const std::string lock = file(".lock");
   lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0) throw std::runtime_error("cannot write in '" + path_ + "': " + std::strerror(errno));
+  if (lock_fd_ < 0) throw std::runtime_error("cannot write in '" + path_ + "': " + host::errno_text(errno));
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     char pid[32] = {};
     (void)!::pread(lock_fd_, pid, sizeof(pid) - 1, 0);

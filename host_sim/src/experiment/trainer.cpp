@@ -1,17 +1,23 @@
 #include "slowfeat/experiment/trainer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/numeric_faults.h"
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
@@ -127,6 +133,11 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   if (features) shape = nn::with_extra(shape, features->k());
   TrainOutcome out;
   if (dir.exists("train_summary.json")) {
+    // Killed between the summary and the removal of the resume states: finish the cleanup.
+    for (const CheckpointFile& s : dir.resume_states()) {
+      fs::remove(s.path);
+      fs::remove(state_meta_name(s.path));
+    }
     out.completed = out.already_complete = true;
     out.episodes_done = config.episodes;
     return out;
@@ -183,9 +194,15 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   for (const CheckpointFile& c : dir.checkpoints())
     if (c.episode > episode) fs::remove(c.path);
   truncate_log(dir.file("episodes.csv"), episode);
-  std::FILE* csv = std::fopen(dir.file("episodes.csv").c_str(), "a");
-  if (!csv) throw std::runtime_error("cannot append to " + dir.file("episodes.csv"));
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_guard(csv, &std::fclose);
+  // episodes.csv is an append-only log: one write(2) per row (a row is appended whole or the
+  // run stops with the reason), truncated back to the resume point above when a run resumes.
+  const std::string csv_path = dir.file("episodes.csv");
+  const int csv = ::open(csv_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (csv < 0) throw std::runtime_error("cannot append to '" + csv_path + "': " + host::errno_text(errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } csv_guard{csv};
 
   std::vector<uint8_t> state_buffer;
   auto write_state = [&](uint32_t ep, double train_wall) {
@@ -194,9 +211,13 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     if (!n.is_ok()) throw std::runtime_error(std::string("saving the learner: ") + n.status().message());
     host::make_directories(dir.file("state"));
     const std::string path = dir.file(RunDir::resume_name(ep));
+    // The log's rows up to this state reach the disk before the state does.
+    if (::fsync(csv) != 0) throw std::runtime_error("cannot flush '" + csv_path + "': " + host::errno_text(errno));
     nlohmann::json meta = {{"episode", ep}, {"train_wall_s", train_wall}};
-    host::write_text_atomic(state_meta_name(path), meta.dump() + "\n");
+    // The state first, then its note of the wall time: a failed or killed write never leaves
+    // a note without its state (a state without its note only loses the wall-time count).
     host::write_file_atomic(path, state_buffer.data(), n.value());
+    host::write_text_atomic(state_meta_name(path), meta.dump() + "\n");
     // Keep the newest two: the previous one is the fallback if this one is ever torn.
     const std::vector<CheckpointFile> all = dir.resume_states();
     for (size_t i = 0; i + 2 < all.size(); ++i) {
@@ -222,6 +243,25 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     return dst.data();
   };
 
+  // A numerical fault stops the run: the learner as it is (without the replay) goes to
+  // state/diagnostic-E.sfb for inspection, the message names the tensor and the step.
+  auto numerical_fault = [&](uint32_t ep, const NonFinite& f) {
+    const std::string diag = dir.file("state/diagnostic-" + std::to_string(ep) + ".sfb");
+    std::vector<uint8_t> b(rl::DqnAgent::state_blob_bytes(shape, dqn, false));
+    const Result<size_t> n = agent.save(Span<uint8_t>(b.data(), b.size()), false);
+    host::make_directories(dir.file("state"));
+    if (n.is_ok()) host::write_file_atomic(diag, b.data(), n.value());
+    throw std::runtime_error("numerical fault in episode " + std::to_string(ep) + ", environment step " +
+                             std::to_string(agent.env_steps()) + ", gradient step " +
+                             std::to_string(agent.grad_steps()) + ": " + f.describe() +
+                             (n.is_ok() ? " (learner saved to " + diag + ")" : " (the learner could not be saved)"));
+  };
+  const NanInjection inject = NanInjection::from_environment();
+  if (inject.applies_to(dir.path()))
+    log("warning: test fault injection (SLOWFEAT_TEST_INJECT_NAN): a NaN goes into the weights after episode " +
+        std::to_string(inject.episode));
+  std::vector<float> q_check(shape.actions);
+
   sim::Env env;
   std::deque<double> recent_returns, recent_wall;
   std::deque<int> recent_reached;
@@ -236,6 +276,8 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     const EpisodeSetup setup = source.at(episode);
     const sim::ResetResult start = env.reset(setup.config, setup.env_seed);
     const float* extra = features_of(start.obs, extra_now);
+    if (k)
+      if (auto f = first_non_finite("transferred features", extra, k)) numerical_fault(episode + 1, *f);
     agent.begin_episode(start.obs.data(), extra);
     const bool blocked = start.info.path_blocked;
     double ret = 0.0, loss_sum = 0.0, norm_sum = 0.0;
@@ -246,23 +288,14 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
       const sim::StepResult s = env.step(static_cast<int>(a));
       ret += s.reward;
       const float* next_extra = features_of(s.obs, extra_next);
+      if (k)
+        if (auto f = first_non_finite("transferred features", next_extra, k)) numerical_fault(episode + 1, *f);
       const uint64_t g = agent.grad_steps();
       agent.observe(a, static_cast<float>(s.reward), s.obs.data(), next_extra, s.terminated);
       if (agent.grad_steps() != g) {
         const float loss = agent.last_loss(), norm = agent.last_grad_norm();
-        if (!std::isfinite(loss) || !std::isfinite(norm)) {
-          const std::string diag = dir.file("state/diagnostic-" + std::to_string(episode + 1) + ".sfb");
-          std::vector<uint8_t> b(rl::DqnAgent::state_blob_bytes(shape, dqn, false));
-          const Result<size_t> n = agent.save(Span<uint8_t>(b.data(), b.size()), false);
-          host::make_directories(dir.file("state"));
-          if (n.is_ok()) host::write_file_atomic(diag, b.data(), n.value());
-          throw std::runtime_error("numerical fault in episode " + std::to_string(episode + 1) + ", environment step " +
-                                   std::to_string(agent.env_steps()) + ", gradient step " +
-                                   std::to_string(agent.grad_steps()) + ": the " +
-                                   (!std::isfinite(loss) ? "loss" : "gradient norm") + " is " +
-                                   (std::isnan(!std::isfinite(loss) ? loss : norm) ? "NaN" : "infinite") +
-                                   " (learner saved to " + diag + ")");
-        }
+        if (!std::isfinite(loss)) numerical_fault(episode + 1, NonFinite{"loss", NonFinite::kScalar, std::isnan(loss)});
+        if (!std::isfinite(norm)) numerical_fault(episode + 1, NonFinite{"gradient norm", NonFinite::kScalar, std::isnan(norm)});
         loss_sum += loss;
         norm_sum += norm;
         ++trained;
@@ -274,6 +307,13 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
       }
     }
     ++episode;
+    if (inject.applies_to(dir.path()) && episode == inject.episode)
+      agent.online()[shape.tensor_offset(6)] = std::numeric_limits<float>::quiet_NaN();
+    // Weights and activations, once per episode (numeric_faults.h): before any checkpoint.
+    if (auto f = first_non_finite_param("online network tensor", shape, agent.online())) numerical_fault(episode, *f);
+    agent.greedy(env.frame().data(), extra, q_check.data());
+    if (auto f = first_non_finite("Q-values of the episode's last frame", q_check.data(), q_check.size()))
+      numerical_fault(episode, *f);
     const auto now = Clock::now();
     const double wall = wall_before + std::chrono::duration<double>(now - started).count();
     std::snprintf(row, sizeof(row), "%u,%lld,%d,%d,%.6f,%d,%.6f,%.6g,%.6g,%llu,%llu,%.3f\n", episode,
@@ -281,8 +321,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
                   static_cast<double>(agent.epsilon()), trained ? loss_sum / trained : 0.0,
                   trained ? norm_sum / trained : 0.0, static_cast<unsigned long long>(agent.env_steps()),
                   static_cast<unsigned long long>(agent.grad_steps()), wall);
-    std::fputs(row, csv);
-    std::fflush(csv);
+    host::append_record(csv, csv_path, row);
 
     recent_returns.push_back(ret);
     recent_reached.push_back(reached ? 1 : 0);
@@ -320,6 +359,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   out.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   out.train_wall_s = wall_before + out.wall_s;
   if (episode == config.episodes && !out.interrupted) {
+    if (::fsync(csv) != 0) throw std::runtime_error("cannot flush '" + csv_path + "': " + host::errno_text(errno));
     nlohmann::json summary = {{"episodes", episode},
                               {"env_steps", agent.env_steps()},
                               {"grad_steps", agent.grad_steps()},

@@ -14,7 +14,7 @@ namespace host {
 
 std::vector<uint8_t> read_file(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  if (!f) throw std::runtime_error("cannot open '" + path + "': " + errno_text(errno));
   std::vector<uint8_t> bytes;
   uint8_t chunk[1 << 16];
   size_t n;
@@ -31,7 +31,7 @@ void write_file_atomic(const std::string& path, const void* data, size_t bytes) 
   // holds either the old file or the complete new one.
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + std::strerror(errno));
+  if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + errno_text(errno));
   const uint8_t* p = static_cast<const uint8_t*>(data);
   size_t left = bytes;
   int error = 0;
@@ -49,10 +49,10 @@ void write_file_atomic(const std::string& path, const void* data, size_t bytes) 
   if (::close(fd) != 0 && !error) error = errno;
   if (error) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(error));
+    throw std::runtime_error("cannot write '" + path + "': " + errno_text(error));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
+    const std::string reason = errno_text(errno);
     ::unlink(tmp.c_str());
     throw std::runtime_error("cannot move '" + tmp + "' to '" + path + "': " + reason);
   }
@@ -71,7 +71,27 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 void make_directories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
-  if (ec) throw std::runtime_error("cannot create directory '" + path + "': " + ec.message());
+  if (ec) throw std::runtime_error("cannot create directory '" + path + "': " + errno_text(ec.value()));
+}
+
+std::string errno_text(int error) {
+  const char* name = ::strerrorname_np(error);
+  return std::string(std::strerror(error)) + " [" + (name ? name : "errno " + std::to_string(error)) + "]";
+}
+
+void append_record(int fd, const std::string& path, const std::string& record) {
+  ssize_t n;
+  do {
+    n = ::write(fd, record.data(), record.size());
+  } while (n < 0 && errno == EINTR);
+  if (n < 0) throw std::runtime_error("cannot append to '" + path + "': " + errno_text(errno));
+  if (static_cast<size_t>(n) != record.size()) {
+    // A short write (the disk filled up, or the file-size limit was reached, mid-record):
+    // take the partial record back so that the log keeps whole lines only.
+    (void)!::ftruncate(fd, ::lseek(fd, 0, SEEK_END) - n);
+    throw std::runtime_error("cannot append to '" + path + "': short write (" + std::to_string(n) + " of " +
+                             std::to_string(record.size()) + " bytes; disk full or file-size limit?)");
+  }
 }
 
 }  // namespace host

@@ -16,6 +16,14 @@ void write_file_atomic(const std::string& path, const void* data, size_t bytes);
 void write_text_atomic(const std::string& path, const std::string& text);
 // Creates a directory and its parents; fine if it exists.
 void make_directories(const std::string& path);
+// The system's reason for an errno value with its symbolic name, e.g. "File too large
+// [EFBIG]": error messages name the errno so that a disk-full or permission failure is
+// recognisable in any locale and in scripts.
+std::string errno_text(int error);
+// Appends one record (a line of a log such as episodes.csv) with a single write(2) and
+// reports a short or failed write (disk full, file-size limit) naming the path: a record
+// is either appended whole or the call throws.
+void append_record(int fd, const std::string& path, const std::string& record);
 
 }  // namespace host
 }  // namespace sf
