@@ -120,7 +120,7 @@ slowfeat_test(vec_env_test SOURCES sim/vec_env_test.cpp LIBS host_sim host_net)
 # The experiment stages: settings, evaluator and protocol, trainer (resume, refusal, learning).
 slowfeat_test(experiment_test
   SOURCES experiment/settings_test.cpp experiment/evaluator_test.cpp experiment/trainer_test.cpp
-          experiment/statistics_test.cpp
+          experiment/statistics_test.cpp experiment/numeric_faults_test.cpp
   LIBS host_experiment)
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)
@@ -142,10 +142,15 @@ add_test(NAME app.run_pipeline_end_to_end
 set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)
 # Failure behaviour (issue 11): determinism across two runs, SIGKILL at random points, numerical
 # and resource faults; tests/experiment/*_e2e.py say what each proves.
-add_test(NAME app.run_deterministic
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/determinism_e2e.py $<TARGET_FILE:slowfeat>
-                 ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_determinism)
-set_tests_properties(app.run_deterministic PROPERTIES TIMEOUT 900)
+# (Not in host-asan, a Debug build several times slower: two more tiny pipelines there would
+# cost minutes, app.run_pipeline_end_to_end already runs the same stages under the sanitizers,
+# and the guarantee is about the Release build that experiments use.)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME app.run_deterministic
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/determinism_e2e.py $<TARGET_FILE:slowfeat>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_determinism)
+  set_tests_properties(app.run_deterministic PROPERTIES TIMEOUT 900)
+endif()
 add_test(NAME app.train_killed_resumes_untorn
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/kill_resume_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_BINARY_DIR}/app_kill_resume 20)

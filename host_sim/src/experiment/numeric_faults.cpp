@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 
@@ -14,12 +15,16 @@ std::string NonFinite::describe() const {
 }
 
 std::optional<NonFinite> first_non_finite(const char* tensor, const float* v, size_t n) {
-  // x * 0 is 0 for every finite x and NaN for NaN and +-infinity, so the sum is NaN exactly
-  // when an element is not finite (it cannot overflow): one branch-free pass, and the search
-  // for the element only when it fails.
-  float sum = 0.0f;
-  for (size_t i = 0; i < n; ++i) sum += v[i] * 0.0f;
-  if (std::isfinite(sum)) return std::nullopt;
+  // NaN and +-infinity are the floats whose exponent bits are all ones: one branch-free pass
+  // over the bits (integer operations, vectorised by the compiler), then the search for the
+  // element only when it fails.
+  uint32_t bad = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, v + i, sizeof(bits));
+    bad |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (!bad) return std::nullopt;
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return NonFinite{tensor, i, std::isnan(v[i])};
   return std::nullopt;

@@ -5,11 +5,13 @@
 // What the trainer checks, and how often (cheap against a gradient step):
 //   loss and gradient norm   every gradient step (two floats);
 //   transferred features     every environment step (k floats, the frozen source's output);
-//   online weights           at the end of every episode, tensor by tensor (one pass over the
-//                            parameter block: ~2 M floats for the paper's network, ~1 ms against
-//                            ~1 s of episode), so no checkpoint or state ever stores a NaN;
+//   online weights           at the end of every episode, tensor by tensor (one integer pass
+//                            over the parameter block: 2.1 M floats for the paper's network,
+//                            against the ~50 gradient steps of an episode), so no checkpoint
+//                            or state ever stores a NaN;
 //   activations              at the end of every episode: the Q-values of a forward pass of
-//                            the episode's last frame (a non-finite hidden unit reaches them).
+//                            the episode's last frame (a non-finite hidden unit reaches them;
+//                            one batch-1 forward, 0.21 ms, docs/experiment.md).
 #pragma once
 
 #include <cstddef>
