@@ -121,21 +121,26 @@ locked = os.path.join(WORK, "locked")
 os.makedirs(locked)
 prefix = []
 if os.geteuid() == 0:
+    # Root writes anywhere; `nobody` (through setpriv) cannot write a root-owned 0755 directory.
     prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
-    check(subprocess.run(prefix + ["true"]).returncode == 0, "setpriv cannot drop to nobody")
+    probe = subprocess.run(prefix + ["sh", "-c", f"'{SLOWFEAT}' --version && test -r '{d}/run.json'"], capture_output=True)
+    if probe.returncode != 0:
+        prefix = None
+        print("unwritable directory as nobody: skipped, nobody cannot run the program or read the build tree here "
+              f"({probe.stderr.decode().strip()[-200:]}); the ENOTDIR case above stands")
 else:
     os.chmod(locked, 0o555)
-r = run(TRAIN + ["--out", locked + "/run"], prefix=prefix)
-expect_failure(r, "train in an unwritable directory", re.escape(locked) + r"/run'?: .*Permission denied \[EACCES\]")
-check(os.listdir(locked) == [], f"something was created in the unwritable directory: {os.listdir(locked)}")
-# An existing run that became unwritable (e.g. a finished run on a read-only share): evaluate.
-if os.geteuid() != 0:
-    os.chmod(locked, 0o755)
-r = run(["evaluate", d, "--validation-results", "1", "--test-results", "1", "--no-plot"], prefix=prefix) if prefix else None
-if r is None:
-    os.chmod(d, 0o555)
-    r = run(["evaluate", d, "--validation-results", "1", "--test-results", "1", "--no-plot"])
-    os.chmod(d, 0o755)
-expect_failure(r, "evaluate of an unwritable run", re.escape(d) + r"\S*'?: .*Permission denied \[EACCES\]")
-nothing_complete(d, "evaluate of an unwritable run", {"evaluation.json"})
+if prefix is not None:
+    r = run(TRAIN + ["--out", locked + "/run"], prefix=prefix)
+    expect_failure(r, "train in an unwritable directory", re.escape(locked) + r"/run'?: .*Permission denied \[EACCES\]")
+    check(os.listdir(locked) == [], f"something was created in the unwritable directory: {os.listdir(locked)}")
+    # An existing run that is not writable (e.g. a finished run on a read-only share): evaluate.
+    if not prefix:
+        os.chmod(d, 0o555)
+    r = run(["evaluate", d, "--validation-results", "1", "--test-results", "1", "--no-plot"], prefix=prefix)
+    if not prefix:
+        os.chmod(d, 0o755)
+    expect_failure(r, "evaluate of an unwritable run", re.escape(d) + r"\S*'?: .*Permission denied \[EACCES\]")
+    nothing_complete(d, "evaluate of an unwritable run", {"evaluation.json"})
+    print("unwritable directory: ok")
 print("resource faults: ok")
