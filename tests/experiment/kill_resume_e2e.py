@@ -16,21 +16,18 @@ import random
 import re
 import shutil
 import signal
-import struct
 import subprocess
 import sys
 import time
-import zlib
+
+from e2e_support import blob_ok, tiny_train
 
 SLOWFEAT, WORK = sys.argv[1], sys.argv[2]
 KILLS = int(sys.argv[3]) if len(sys.argv) > 3 else 20
 EPISODES = 12
-# The tiny settings of train_evaluate_e2e.py: compact network, a small replay (a resume state
+# The tiny settings (e2e_support.py): compact network, a small replay (a resume state
 # is ~25 MB, so kills also land while one is being written and fsynced).
-TRAIN = ["train", "--task", "primary", "--fresh", "--episodes", str(EPISODES), "--checkpoint-every", "3",
-         "--resume-every", "1", "--seed", "5",
-         "--set", "network=compact", "--set", "dqn.replay_capacity=2000", "--set", "dqn.learning_starts=100",
-         "--set", "evaluation.validation_configs=4", "--set", "evaluation.test_configs=4"]
+TRAIN = tiny_train(EPISODES, 3, 1, 5)
 CSV_FIELDS = 12
 
 
@@ -43,14 +40,6 @@ def read(path):
     with open(path, "rb") as f:
         return f.read()
 
-
-def blob_ok(data):
-    """The slowfeat blob format (firmware_core/include/slowfeat/core/blob.h): magic, declared
-    total size, trailing CRC-32 (zlib's) of every byte before it."""
-    if len(data) < 36 or data[:4] != b"SFBL":
-        return False
-    total = struct.unpack_from("<I", data, 28)[0]
-    return total == len(data) and zlib.crc32(data[:-4]) == struct.unpack_from("<I", data, len(data) - 4)[0]
 
 
 def torn_files(d):

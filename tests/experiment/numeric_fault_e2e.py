@@ -11,16 +11,13 @@ import glob
 import os
 import re
 import shutil
-import struct
 import subprocess
 import sys
-import zlib
+
+from e2e_support import blob_ok, tiny_train
 
 SLOWFEAT, PROFILE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
-TRAIN = ["train", "--task", "primary", "--fresh", "--episodes", "5", "--checkpoint-every", "1",
-         "--resume-every", "2", "--seed", "3",
-         "--set", "network=compact", "--set", "dqn.replay_capacity=2000", "--set", "dqn.learning_starts=100",
-         "--set", "evaluation.validation_configs=4", "--set", "evaluation.test_configs=4"]
+TRAIN = tiny_train(5, 1, 2, 3)
 
 
 def check(cond, msg):
@@ -35,10 +32,6 @@ def run(args, inject=None):
         env["SLOWFEAT_TEST_INJECT_NAN"] = inject
     return subprocess.run([SLOWFEAT] + args, capture_output=True, text=True, env=env)
 
-
-def blob_ok(data):
-    total = struct.unpack_from("<I", data, 28)[0]
-    return data[:4] == b"SFBL" and total == len(data) and zlib.crc32(data[:-4]) == struct.unpack_from("<I", data, len(data) - 4)[0]
 
 
 shutil.rmtree(WORK, ignore_errors=True)

@@ -23,11 +23,10 @@ import signal
 import subprocess
 import sys
 
+from e2e_support import tiny_train
+
 SLOWFEAT, WORK = sys.argv[1], sys.argv[2]
-TRAIN = ["train", "--task", "primary", "--fresh", "--episodes", "3", "--checkpoint-every", "1",
-         "--resume-every", "1", "--seed", "3",
-         "--set", "network=compact", "--set", "dqn.replay_capacity=2000", "--set", "dqn.learning_starts=100",
-         "--set", "evaluation.validation_configs=4", "--set", "evaluation.test_configs=4"]
+TRAIN = tiny_train(3, 1, 1, 3)
 TINY_PROFILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "experiment", "tiny_profile.json")
 COMPLETE = {"train_summary.json", "evaluation.json", "report.md"}
 

@@ -16,12 +16,11 @@ import subprocess
 import sys
 import time
 
+from e2e_support import tiny_train
+
 SLOWFEAT, WORK = sys.argv[1], sys.argv[2]
 EPISODES = 12
-TRAIN = ["train", "--task", "primary", "--fresh", "--episodes", str(EPISODES), "--checkpoint-every", "4",
-         "--resume-every", "2", "--seed", "3",
-         "--set", "network=compact", "--set", "dqn.replay_capacity=2000", "--set", "dqn.learning_starts=100",
-         "--set", "evaluation.validation_configs=4", "--set", "evaluation.test_configs=4"]
+TRAIN = tiny_train(EPISODES, 4, 2, 3)
 
 
 def check(cond, msg):

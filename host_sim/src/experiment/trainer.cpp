@@ -100,6 +100,14 @@ void truncate_log(const std::string& path, uint32_t episodes) {
 
 std::string state_meta_name(const std::string& state_path) { return state_path.substr(0, state_path.size() - 4) + ".json"; }
 
+// Removes every resume state and note (state/resume-*), also a note whose state a kill in the
+// middle of a removal already took: a complete run keeps none of them.
+void remove_resume_files(const RunDir& dir) {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir.file("state"), ec))
+    if (e.path().filename().string().rfind("resume-", 0) == 0) fs::remove(e.path(), ec);
+}
+
 }  // namespace
 
 TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks) {
@@ -134,10 +142,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   TrainOutcome out;
   if (dir.exists("train_summary.json")) {
     // Killed between the summary and the removal of the resume states: finish the cleanup.
-    for (const CheckpointFile& s : dir.resume_states()) {
-      fs::remove(s.path);
-      fs::remove(state_meta_name(s.path));
-    }
+    remove_resume_files(dir);
     out.completed = out.already_complete = true;
     out.episodes_done = config.episodes;
     return out;
@@ -221,8 +226,8 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     // Keep the newest two: the previous one is the fallback if this one is ever torn.
     const std::vector<CheckpointFile> all = dir.resume_states();
     for (size_t i = 0; i + 2 < all.size(); ++i) {
+      fs::remove(state_meta_name(all[i].path));  // the note first: a kill between leaves a state, not a lone note
       fs::remove(all[i].path);
-      fs::remove(state_meta_name(all[i].path));
     }
   };
   auto write_model = [&](uint32_t ep) {
@@ -368,10 +373,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
                               {"final_checkpoint", RunDir::checkpoint_name(episode)}};
     host::write_text_atomic(dir.file("train_summary.json"), summary.dump(2) + "\n");
     // The resume states (the replay makes them ~0.6 GB) are not needed once training ended.
-    for (const CheckpointFile& s : dir.resume_states()) {
-      fs::remove(s.path);
-      fs::remove(state_meta_name(s.path));
-    }
+    remove_resume_files(dir);
     out.completed = true;
   }
   return out;
