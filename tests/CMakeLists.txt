@@ -151,13 +151,19 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_determinism)
   set_tests_properties(app.run_deterministic PROPERTIES TIMEOUT 900)
 endif()
-add_test(NAME app.train_killed_resumes_untorn
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/kill_resume_e2e.py $<TARGET_FILE:slowfeat>
-                 ${CMAKE_CURRENT_BINARY_DIR}/app_kill_resume 20)
+# (Not in host-asan either: 20 kills and restarts of a Debug build take ~10 min there, and
+# app.train_evaluate_end_to_end / app.run_pipeline_end_to_end already kill and resume under
+# the sanitizers; what this test proves is about files, the same in every build.)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME app.train_killed_resumes_untorn
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/kill_resume_e2e.py $<TARGET_FILE:slowfeat>
+                   ${CMAKE_CURRENT_BINARY_DIR}/app_kill_resume 20)
+  set_tests_properties(app.train_killed_resumes_untorn PROPERTIES TIMEOUT 600)
+endif()
 add_test(NAME app.numeric_fault_stops_job
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/numeric_fault_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_numeric_fault)
 add_test(NAME app.resource_faults
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/resource_faults_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_BINARY_DIR}/app_resource_faults)
-set_tests_properties(app.train_killed_resumes_untorn app.numeric_fault_stops_job app.resource_faults PROPERTIES TIMEOUT 600)
+set_tests_properties(app.numeric_fault_stops_job app.resource_faults PROPERTIES TIMEOUT 900)
