@@ -21,7 +21,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/firmware_core/include/ DESTINATION ${CMA
 if(CMAKE_CROSSCOMPILING)
   set(slowfeat_package_targets firmware_core firmware_heap_trap board_mps2_an500)
   set(board_dir ${PROJECT_SOURCE_DIR}/firmware_core/targets/mps2_an500)
-  install(FILES ${board_dir}/semihosting.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/slowfeat/board/mps2_an500)
+  install(FILES ${board_dir}/semihosting.h ${board_dir}/stack_guard.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/slowfeat/board/mps2_an500)
   install(FILES ${board_dir}/mps2_an500.ld DESTINATION ${CMAKE_INSTALL_DATADIR}/slowfeat)
 else()
   set(slowfeat_package_targets firmware_core host_io host_net host_features host_sim)

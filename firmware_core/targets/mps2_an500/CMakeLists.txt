@@ -2,7 +2,7 @@
 set(BOARD_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 set(QEMU_RUN ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh)
 
-add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp call_main.c)
+add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp stack_guard.cpp call_main.c)
 target_include_directories(board_mps2_an500 PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                            $<INSTALL_INTERFACE:include/slowfeat/board/mps2_an500>
                            PRIVATE ${PROJECT_SOURCE_DIR}/firmware_core/include)
@@ -32,10 +32,14 @@ slowfeat_board_image(selftest_deliberate_failure SOURCES selftest_main.cpp LIBS 
 slowfeat_board_image(probe_heap SOURCES probe_main.cpp DEFINES SF_PROBE_HEAP)
 slowfeat_board_image(probe_usage_fault SOURCES probe_main.cpp DEFINES SF_PROBE_USAGE_FAULT)
 slowfeat_board_image(probe_exit_status SOURCES probe_main.cpp DEFINES SF_PROBE_EXIT_STATUS)
+slowfeat_board_image(probe_stack_overflow SOURCES probe_main.cpp DEFINES SF_PROBE_STACK_OVERFLOW)
+slowfeat_board_image(probe_stack_overflow_hardfault SOURCES probe_main.cpp DEFINES SF_PROBE_STACK_OVERFLOW_HARDFAULT)
+slowfeat_board_image(probe_stack_canary SOURCES probe_main.cpp DEFINES SF_PROBE_STACK_CANARY)
 
 # The self-test itself: every firmware_core check on the emulated controller.
 add_test(NAME firmware.selftest COMMAND ${QEMU_RUN} $<TARGET_FILE:selftest>)
-set_tests_properties(firmware.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures")
+set_tests_properties(firmware.selftest PROPERTIES
+                     PASS_REGULAR_EXPRESSION "selftest: [0-9]+ checks, 0 failures\nstack: [0-9]+ of 65536 bytes used, MPU guard active")
 # Tests of the harness: a failing check, a fault, heap use and an exit status must each reach CTest.
 add_test(NAME firmware.harness.failing_check_fails
          COMMAND ${QEMU_RUN} --expect-exit 1 $<TARGET_FILE:selftest_deliberate_failure>)
@@ -44,6 +48,19 @@ set_tests_properties(firmware.harness.failing_check_fails PROPERTIES
 add_test(NAME firmware.harness.heap_use_traps COMMAND ${QEMU_RUN} --expect-exit 99 $<TARGET_FILE:probe_heap>)
 add_test(NAME firmware.harness.fault_exits COMMAND ${QEMU_RUN} --expect-exit 106 $<TARGET_FILE:probe_usage_fault>)
 add_test(NAME firmware.harness.exit_status_passes COMMAND ${QEMU_RUN} --expect-exit 42 $<TARGET_FILE:probe_exit_status>)
+# The stack guard (stack_guard.h): endless recursion must fault in the MPU guard and report it.
+add_test(NAME firmware.harness.stack_overflow_reported
+         COMMAND ${QEMU_RUN} --expect-exit 98 $<TARGET_FILE:probe_stack_overflow>)
+set_tests_properties(firmware.harness.stack_overflow_reported PROPERTIES
+                     PASS_REGULAR_EXPRESSION "stack overflow: MemManage fault .*inside the stack guard.*exit status 98, as expected")
+add_test(NAME firmware.harness.stack_overflow_reported_from_hardfault
+         COMMAND ${QEMU_RUN} --expect-exit 98 $<TARGET_FILE:probe_stack_overflow_hardfault>)
+set_tests_properties(firmware.harness.stack_overflow_reported_from_hardfault PROPERTIES
+                     PASS_REGULAR_EXPRESSION "stack overflow: HardFault .*exit status 98, as expected")
+add_test(NAME firmware.harness.stack_canary_checked
+         COMMAND ${QEMU_RUN} --expect-exit 98 $<TARGET_FILE:probe_stack_canary>)
+set_tests_properties(firmware.harness.stack_canary_checked PROPERTIES
+                     PASS_REGULAR_EXPRESSION "stack overflow: return from main: the canary .*exit status 98, as expected")
 
 # Budgets: flash, RAM and stack frames of the self-test image against firmware_core/budgets.txt.
 set(BUDGET_SH ${PROJECT_SOURCE_DIR}/tools/budget.sh)

@@ -11,6 +11,10 @@ MEMORY
 
 /* Stack reserved at the top of RAM; the budget test compares the worst call chain with it. */
 __stack_size = 64K;
+/* No-access MPU guard right below the stack (stack_guard.h): a power of two, at least the
+ * largest stack frame budgets.txt allows (max_stack_frame_bytes), so no frame can step over
+ * it into .bss. It takes RAM from .bss, not from the stack. */
+__stack_guard_size = 4K;
 
 ENTRY(Reset_Handler)
 
@@ -59,6 +63,8 @@ SECTIONS
 
   __stack_top = ORIGIN(RAM) + LENGTH(RAM);
   __stack_limit = __stack_top - __stack_size;
-  ASSERT(__bss_end <= __stack_limit, "RAM overflow: .data + .bss leave no room for the stack")
+  __stack_guard_start = __stack_limit - __stack_guard_size;
+  ASSERT(__bss_end <= __stack_guard_start, "RAM overflow: .data + .bss leave no room for the stack and its guard")
+  ASSERT(__stack_guard_start % __stack_guard_size == 0, "the MPU needs the stack guard aligned to its size")
   end = __bss_end;  /* newlib wants the symbol; our _sbrk never hands out memory */
 }

@@ -4,6 +4,7 @@
 // must fail, so that a test of the harness proves failures reach CTest.
 #include "check.h"
 #include "semihosting.h"
+#include "stack_guard.h"
 #include "suites.h"
 
 int main() {
@@ -19,5 +20,12 @@ int main() {
   checker.print(" checks, ");
   checker.print_uint(checker.failures());
   checker.print(" failures\n");
+  // The deepest stack use of the whole run (painted words overwritten), against the stack
+  // reserved in the linker script; the MPU guard below it turns an overflow into exit 98.
+  checker.print("stack: ");
+  checker.print_uint(sf::board::stack_high_water_bytes());
+  checker.print(" of ");
+  checker.print_uint(sf::board::stack_size_bytes());
+  checker.print(sf::board::stack_guard_active() ? " bytes used, MPU guard active\n" : " bytes used, no MPU guard\n");
   return checker.failures() == 0 ? 0 : 1;
 }

@@ -1,11 +1,13 @@
 // Startup for the emulated Cortex-M7 (MPS2 AN500): vector table, reset handler, fault
-// handlers and the heap trap. Every fault ends the emulation with status 100 + exception
-// number, so a crash on the controller is a failed test, never a hang.
+// handlers, the stack guard (stack_guard.h) and the heap trap. Every fault ends the emulation
+// with status 100 + exception number (98 for a stack overflow), so a crash on the controller
+// is a failed test, never a hang.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 
 #include "semihosting.h"
+#include "stack_guard.h"
 #include "slowfeat/core/heap_trap.h"
 
 extern "C" {
@@ -32,8 +34,6 @@ constexpr int kHeapExitStatus = 99;
 }
 
 void nmi_handler() { fault_exit(2, "NMI"); }
-void hard_fault_handler() { fault_exit(3, "HardFault"); }
-void mem_manage_handler() { fault_exit(4, "MemManage fault"); }
 void bus_fault_handler() { fault_exit(5, "BusFault"); }
 void usage_fault_handler() { fault_exit(6, "UsageFault"); }
 void unexpected_handler() { fault_exit(15, "unexpected interrupt"); }
@@ -42,13 +42,44 @@ using Handler = void (*)();
 
 }  // namespace
 
+// MemManage and HardFault are where a stack overflow lands, with the stack pointer inside the
+// guard: any push there faults again (and a fault in HardFault locks the core up). So their
+// entry points are naked: they pass the faulting stack pointer on and restart the stack at
+// its top (the program is ending; the frames there are not needed) before any C++ runs.
+extern "C" {
+__attribute__((used)) void sf_mem_manage_report(uint32_t faulting_sp) {
+  sf::board::stack_overflow_check_fault(faulting_sp, "MemManage fault");
+  fault_exit(4, "MemManage fault");
+}
+__attribute__((used)) void sf_hard_fault_report(uint32_t faulting_sp) {
+  sf::board::stack_overflow_check_fault(faulting_sp, "HardFault");
+  fault_exit(3, "HardFault");
+}
+__attribute__((naked)) void sf_mem_manage_entry() {
+  __asm__(
+      "mrs r0, msp\n"
+      "movw r1, #:lower16:__stack_top\n"
+      "movt r1, #:upper16:__stack_top\n"
+      "mov sp, r1\n"
+      "b sf_mem_manage_report\n");
+}
+__attribute__((naked)) void sf_hard_fault_entry() {
+  __asm__(
+      "mrs r0, msp\n"
+      "movw r1, #:lower16:__stack_top\n"
+      "movt r1, #:upper16:__stack_top\n"
+      "mov sp, r1\n"
+      "b sf_hard_fault_report\n");
+}
+}
+
 // The vector table: initial stack pointer, then handlers (exceptions 1..15, 16 IRQs unused).
 extern "C" __attribute__((section(".isr_vector"), used)) const Handler g_vector_table[32] = {
     reinterpret_cast<Handler>(&__stack_top),
     Reset_Handler,
     nmi_handler,
-    hard_fault_handler,
-    mem_manage_handler,
+    sf_hard_fault_entry,
+    sf_mem_manage_entry,
     bus_fault_handler,
     usage_fault_handler,
     unexpected_handler, unexpected_handler, unexpected_handler, unexpected_handler,  // reserved
@@ -67,6 +98,8 @@ extern "C" void Reset_Handler() {
   volatile uint32_t* const cpacr = reinterpret_cast<volatile uint32_t*>(0xE000ED88u);
   *cpacr |= (0xFu << 20);
   __asm__ volatile("dsb\n isb" ::: "memory");
+  // Paint the stack and arm the MPU guard below it first: it uses no .data or .bss.
+  sf::board::stack_guard_init();
   // Enable the MemManage, BusFault and UsageFault handlers (SHCSR) so that each fault gets
   // its own exit code instead of escalating to HardFault; trap divide by zero (CCR.DIV_0_TRP).
   volatile uint32_t* const shcsr = reinterpret_cast<volatile uint32_t*>(0xE000ED24u);
@@ -81,7 +114,9 @@ extern "C" void Reset_Handler() {
                                                reinterpret_cast<uint8_t*>(&__bss_start));
   std::memset(&__bss_start, 0, bss_bytes);
   __libc_init_array();
-  sf::board::semihost_exit(sf_call_main());
+  const int status = sf_call_main();
+  sf::board::stack_canary_check("return from main");
+  sf::board::semihost_exit(status);
 }
 
 // Heap policy: images link the heap trap (slowfeat/core/heap_trap.h), which sends every
