@@ -64,7 +64,7 @@ const char* dtype_name(DType t) {
 }
 
 BlobWriter::BlobWriter(Span<uint8_t> out, const char* kind) : out_(out) {
-  if (out_.size() < kBlobHeaderBytes + kBlobTrailerBytes) {
+  if (out_.data() == nullptr || out_.size() < kBlobHeaderBytes + kBlobTrailerBytes) {
     first_error_ = Status(StatusCode::kOutOfMemory, "blob: output buffer smaller than a header");
     return;
   }
@@ -188,12 +188,14 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
 }
 
 BlobTensor BlobReader::record(uint32_t index) const {
+  if (index >= count_) return BlobTensor{};
   size_t offset = kBlobHeaderBytes;
   for (uint32_t i = 0; i < index; ++i) offset += blob_record_bytes(get_u32(bytes_ + offset + kNameField + 20));
   return parse_record(bytes_ + offset);
 }
 
 Result<BlobTensor> BlobReader::find(const char* name) const {
+  if (name == nullptr) return Status(StatusCode::kInvalidArgument, "blob: null tensor name");
   size_t offset = kBlobHeaderBytes;
   for (uint32_t i = 0; i < count_; ++i) {
     const BlobTensor t = parse_record(bytes_ + offset);
@@ -206,6 +208,7 @@ Result<BlobTensor> BlobReader::find(const char* name) const {
 Status BlobReader::read(const char* name, DType dtype, const Shape& shape, void* out) const {
   const Result<BlobTensor> t = find(name);
   if (!t.is_ok()) return t.status();
+  if (out == nullptr && t.value().data_bytes != 0) return Status(StatusCode::kInvalidArgument, "blob: null output");
   if (t.value().dtype != dtype) return Status(StatusCode::kShapeMismatch, "blob: tensor has another dtype");
   if (t.value().shape.size() != shape.size() || t.value().shape.rank != shape.rank || t.value().shape != shape)
     return Status(StatusCode::kShapeMismatch, "blob: tensor has another shape");

@@ -21,6 +21,7 @@ constexpr Crc32Table kTable;
 }  // namespace
 
 uint32_t crc32_update(uint32_t crc, const void* data, size_t size) {
+  if (data == nullptr) return crc;
   const uint8_t* p = static_cast<const uint8_t*>(data);
   uint32_t c = crc ^ 0xFFFFFFFFu;
   for (size_t i = 0; i < size; ++i) c = kTable.entries[(c ^ p[i]) & 0xFFu] ^ (c >> 8u);

@@ -28,6 +28,7 @@ Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& o
 }
 
 void project_rows_gemm(const Projection& p, const float* x, size_t rows, float* y) {
+  if (x == nullptr || y == nullptr || !p.valid()) return;
   using RowMatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const Eigen::Index d = p.input_dim, k = p.output_dim;
   const Eigen::Map<const RowMatF> w(p.matrix.data(), k, d);

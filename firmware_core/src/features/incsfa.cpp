@@ -36,6 +36,13 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
   const IncSfaParams p = resolved(params);
   if (p.input_dim == 0 || p.output_dim == 0 || p.output_dim > p.whitening_dim || p.whitening_dim > p.input_dim)
     return Status(StatusCode::kInvalidArgument, "incsfa: need 0 < k <= whitening_dim <= D");
+  // The largest block is K x D floats; arena_bytes() is size_t arithmetic (32 bits on the M7).
+  if (static_cast<uint64_t>(p.whitening_dim) * p.input_dim > (static_cast<size_t>(-1) / sizeof(float)) / 8)
+    return Status(StatusCode::kInvalidArgument, "incsfa: K x D too large for this address space");
+  const float floats[] = {p.amnesic_n1, p.amnesic_n2, p.amnesic_m,  p.amnesic_c,    p.mca_eta,
+                          p.gamma,      p.init_scale, p.delta_rate, p.deflation_step};
+  for (float f : floats)
+    if (!std::isfinite(f)) return Status(StatusCode::kInvalidArgument, "incsfa: a parameter is NaN or Inf");
   if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0) ||
       !(p.delta_rate > 0 && p.delta_rate <= 1) || !(p.deflation_step >= 0 && p.deflation_step <= 1))
     return Status(StatusCode::kInvalidArgument,
@@ -104,6 +111,7 @@ void IncSfa::amnesic(double i, float* w_old, float* w_new) const {
 
 Status IncSfa::update(const float* x) {
   if (mean_ == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: not initialised");
+  if (x == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: null sample");
   const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
   for (uint32_t i = 0; i < d; ++i)
     if (!std::isfinite(x[i])) return Status(StatusCode::kNumerical, "incsfa: NaN or Inf in sample");
@@ -196,6 +204,7 @@ Status IncSfa::update(const float* x) {
 }
 
 void IncSfa::features(const float* x, float* y) {
+  if (mean_ == nullptr || x == nullptr || y == nullptr) return;
   const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
   VecMap u(u_, d);
   u = CVecMap(x, d) - CVecMap(mean_, d);
@@ -208,8 +217,10 @@ void IncSfa::features(const float* x, float* y) {
 
 Status IncSfa::export_projection(Projection& out) const {
   const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
+  if (mean_ == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: not initialised");
   if (out.input_dim != d || out.output_dim != k)
     return Status(StatusCode::kShapeMismatch, "incsfa: projection storage has other D or k");
+  if (!out.valid()) return Status(StatusCode::kOutOfMemory, "incsfa: projection spans smaller than D and k say");
   std::memcpy(out.mean.data(), mean_, d * sizeof(float));
   for (uint32_t r = 0; r < k; ++r) {
     VecMap row(out.matrix.data() + static_cast<size_t>(r) * d, d);

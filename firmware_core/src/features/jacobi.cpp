@@ -7,12 +7,15 @@ namespace sf {
 namespace features {
 
 Status jacobi_eigen_symmetric(double* a, uint32_t n, double* values, double* vectors, uint32_t max_sweeps) {
-  if (n == 0) return Status(StatusCode::kInvalidArgument, "jacobi: empty matrix");
-  for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t j = 0; j < n; ++j) vectors[i * n + j] = i == j ? 1.0 : 0.0;
+  if (n == 0 || n > 65535u) return Status(StatusCode::kInvalidArgument, "jacobi: need 0 < n <= 65535");
+  if (a == nullptr || values == nullptr || vectors == nullptr)
+    return Status(StatusCode::kInvalidArgument, "jacobi: null matrix, values or vectors");
+  // The norm first (it reads only `a`), so that a non-finite matrix leaves the outputs alone.
   double norm = 0;
   for (uint32_t i = 0; i < n * n; ++i) norm += a[i] * a[i];
   if (!std::isfinite(norm)) return Status(StatusCode::kNumerical, "jacobi: non-finite matrix");
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = 0; j < n; ++j) vectors[i * n + j] = i == j ? 1.0 : 0.0;
   bool converged = false;
   for (uint32_t sweep = 0; sweep < max_sweeps && !converged; ++sweep) {
     double off = 0;

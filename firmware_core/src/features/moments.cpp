@@ -40,6 +40,11 @@ void symmetrise_lower_into(const double* lower, uint32_t n, double scale, double
 
 Status MomentsAccumulator::init(Span<double> storage, uint32_t dim, bool derivatives) {
   if (dim == 0) return Status(StatusCode::kInvalidArgument, "moments: dimension must be positive");
+  // storage_doubles() is size_t arithmetic: on a 32-bit target it wraps for D >= 2^15.
+  const uint64_t need = 2u * static_cast<uint64_t>(dim) * dim + 4u * static_cast<uint64_t>(dim);
+  if (need > static_cast<uint64_t>(static_cast<size_t>(-1) / sizeof(double)))
+    return Status(StatusCode::kInvalidArgument, "moments: dimension too large for this address space");
+  if (storage.data() == nullptr) return Status(StatusCode::kInvalidArgument, "moments: null storage");
   if (storage.size() < storage_doubles(dim))
     return Status(StatusCode::kOutOfMemory, "moments: storage smaller than storage_doubles(dim)");
   dim_ = dim;
@@ -65,6 +70,7 @@ void MomentsAccumulator::reset() {
 
 Status MomentsAccumulator::add(const float* x) {
   if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
+  if (x == nullptr) return Status(StatusCode::kInvalidArgument, "moments: null sample");
   if (!all_finite(x, dim_)) return Status(StatusCode::kNumerical, "moments: NaN or Inf in sample");
   for (uint32_t i = 0; i < dim_; ++i) scratch2_[i] = x[i];
   return add(scratch2_);
@@ -72,6 +78,7 @@ Status MomentsAccumulator::add(const float* x) {
 
 Status MomentsAccumulator::add(const double* x) {
   if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
+  if (x == nullptr) return Status(StatusCode::kInvalidArgument, "moments: null sample");
   if (!all_finite(x, dim_)) return Status(StatusCode::kNumerical, "moments: NaN or Inf in sample");
   // Welford: delta against the old mean, M += (n-1)/n delta delta^T.
   n_ += 1.0;
@@ -103,6 +110,7 @@ Status MomentsAccumulator::add_block_impl(const T* x, size_t rows, size_t row_st
   if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
   if (row_stride < dim_) return Status(StatusCode::kInvalidArgument, "moments: row stride < dim");
   if (rows == 0) return Status::ok();
+  if (x == nullptr) return Status(StatusCode::kInvalidArgument, "moments: null block");
   for (size_t r = 0; r < rows; ++r)
     if (!all_finite(x + r * row_stride, dim_)) return Status(StatusCode::kNumerical, "moments: NaN or Inf in block");
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -167,7 +175,8 @@ Status MomentsAccumulator::merge(const MomentsAccumulator& other) {
 }
 
 Status MomentsAccumulator::covariance(Span<double> out) const {
-  if (out.size() < static_cast<size_t>(dim_) * dim_)
+  if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
+  if (out.data() == nullptr || out.size() < static_cast<size_t>(dim_) * dim_)
     return Status(StatusCode::kOutOfMemory, "moments: covariance output too small");
   if (n_ < 2) return Status(StatusCode::kInvalidArgument, "moments: fewer than 2 samples");
   symmetrise_lower_into(m2_, dim_, 1.0 / (n_ - 1.0), out.data());
@@ -175,7 +184,8 @@ Status MomentsAccumulator::covariance(Span<double> out) const {
 }
 
 Status MomentsAccumulator::derivative_moment(Span<double> out) const {
-  if (out.size() < static_cast<size_t>(dim_) * dim_)
+  if (dim_ == 0) return Status(StatusCode::kInvalidArgument, "moments: not initialised");
+  if (out.data() == nullptr || out.size() < static_cast<size_t>(dim_) * dim_)
     return Status(StatusCode::kOutOfMemory, "moments: derivative output too small");
   if (!derivatives_) return Status(StatusCode::kInvalidArgument, "moments: derivatives not tracked");
   if (nd_ < 2) return Status(StatusCode::kInvalidArgument, "moments: fewer than 2 derivative pairs");

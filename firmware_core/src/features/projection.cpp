@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 
 #include <Eigen/Core>
 
@@ -27,6 +28,8 @@ size_t Projection::arena_bytes(uint32_t input_dim, uint32_t output_dim) {
 Result<Projection> Projection::allocate(Arena& arena, uint32_t input_dim, uint32_t output_dim) {
   if (input_dim == 0 || output_dim == 0 || output_dim > input_dim)
     return Status(StatusCode::kInvalidArgument, "projection: need 0 < k <= D");
+  if (static_cast<uint64_t>(input_dim) * output_dim > static_cast<uint64_t>(static_cast<size_t>(-1) / sizeof(float)))
+    return Status(StatusCode::kOutOfMemory, "projection: k x D does not fit the address space");
   Projection p;
   p.input_dim = input_dim;
   p.output_dim = output_dim;
@@ -39,6 +42,7 @@ Result<Projection> Projection::allocate(Arena& arena, uint32_t input_dim, uint32
 }
 
 void Projection::apply(const float* x, float* y) const {
+  if (x == nullptr || y == nullptr || !valid()) return;
   // Centre first: W(x - mean) keeps the precision of small deviations from a large mean.
   // Eigen's vectorised reduction over fixed views: no temporaries, no heap.
   using CMap = Eigen::Map<const Eigen::ArrayXf>;
@@ -50,6 +54,7 @@ void Projection::apply(const float* x, float* y) const {
 }
 
 void Projection::apply_rows(const float* x, size_t rows, float* y) const {
+  if (x == nullptr || y == nullptr || !valid()) return;
   for (size_t i = 0; i < rows; ++i) apply(x + i * input_dim, y + i * output_dim);
 }
 
@@ -60,7 +65,7 @@ size_t projection_blob_bytes(uint32_t input_dim, uint32_t output_dim) {
 }
 
 Result<size_t> save_projection(const Projection& p, Span<uint8_t> out) {
-  if (p.input_dim == 0 || p.output_dim == 0 || p.mean.size() != p.input_dim ||
+  if (!p.valid() || p.mean.size() != p.input_dim ||
       p.matrix.size() != static_cast<size_t>(p.input_dim) * p.output_dim || p.values.size() != p.output_dim)
     return Status(StatusCode::kInvalidArgument, "projection: inconsistent shapes");
   const uint32_t meta[4] = {static_cast<uint32_t>(p.method), p.input_dim, p.output_dim, 0u};
@@ -74,6 +79,8 @@ Result<size_t> save_projection(const Projection& p, Span<uint8_t> out) {
 
 Status peek_projection(const BlobReader& reader, uint32_t* input_dim, uint32_t* output_dim,
                        ProjectionMethod* method) {
+  if (input_dim == nullptr || output_dim == nullptr || method == nullptr)
+    return Status(StatusCode::kInvalidArgument, "projection: null output of peek_projection");
   uint32_t meta[4];
   SF_RETURN_IF_ERROR(reader.read("meta", DType::kU32, Shape(4), meta));
   if (meta[0] < 1 || meta[0] > 3) return Status(StatusCode::kCorrupt, "projection: unknown method");
@@ -91,11 +98,30 @@ Status load_projection(const BlobReader& reader, Projection& p) {
   SF_RETURN_IF_ERROR(peek_projection(reader, &d, &k, &m));
   if (d != p.input_dim || k != p.output_dim)
     return Status(StatusCode::kShapeMismatch, "projection: blob dims differ from the storage");
+  if (!p.valid()) return Status(StatusCode::kOutOfMemory, "projection: storage spans smaller than D and k say");
+  // Validate in place (the reader's views) before copying, so a refusal leaves `p` as it was.
+  const Result<BlobTensor> mean = reader.find("mean");
+  const Result<BlobTensor> matrix = reader.find("matrix");
+  const Result<BlobTensor> values = reader.find("values");
+  for (const Result<BlobTensor>* t : {&mean, &matrix, &values})
+    if (!t->is_ok()) return t->status();
+  if (mean.value().dtype != DType::kF32 || mean.value().shape != Shape(d) || matrix.value().dtype != DType::kF32 ||
+      matrix.value().shape != Shape(k, d) || values.value().dtype != DType::kF64 || values.value().shape != Shape(k))
+    return Status(StatusCode::kShapeMismatch, "projection: blob tensors have other dtypes or shapes than meta says");
+  for (const BlobTensor* t : {&mean.value(), &matrix.value()})
+    for (size_t i = 0; i + 4 <= t->data_bytes; i += 4) {
+      float f;
+      std::memcpy(&f, t->data + i, 4);
+      if (!std::isfinite(f)) return Status(StatusCode::kCorrupt, "projection: non-finite mean or weight");
+    }
+  for (size_t i = 0; i + 8 <= values.value().data_bytes; i += 8) {
+    double v;
+    std::memcpy(&v, values.value().data + i, 8);
+    if (!std::isfinite(v)) return Status(StatusCode::kCorrupt, "projection: non-finite value");
+  }
   SF_RETURN_IF_ERROR(reader.read("mean", DType::kF32, Shape(d), p.mean.data()));
   SF_RETURN_IF_ERROR(reader.read("matrix", DType::kF32, Shape(k, d), p.matrix.data()));
   SF_RETURN_IF_ERROR(reader.read("values", DType::kF64, Shape(k), p.values.data()));
-  for (float v : p.matrix)
-    if (!std::isfinite(v)) return Status(StatusCode::kCorrupt, "projection: non-finite weight");
   p.method = m;
   return Status::ok();
 }
@@ -107,18 +133,23 @@ size_t QuantizedProjection::arena_bytes(uint32_t input_dim, uint32_t output_dim)
 }
 
 Status QuantizedProjection::init(const Projection& p, Arena& arena) {
-  if (p.input_dim == 0 || p.output_dim == 0) return Status(StatusCode::kInvalidArgument, "qprojection: empty projection");
-  d_ = p.input_dim;
-  k_ = p.output_dim;
-  mean_ = p.mean.data();
-  const size_t n = static_cast<size_t>(d_) * k_;
+  if (!p.valid()) return Status(StatusCode::kInvalidArgument, "qprojection: projection storage empty or smaller than D, k");
+  const size_t n = static_cast<size_t>(p.input_dim) * p.output_dim;
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(p.matrix[i])) return Status(StatusCode::kNumerical, "qprojection: NaN or Inf weight");
+  for (uint32_t i = 0; i < p.input_dim; ++i)
+    if (!std::isfinite(p.mean[i])) return Status(StatusCode::kNumerical, "qprojection: NaN or Inf in the mean");
+  const uint32_t d = p.input_dim, k = p.output_dim;
   Span<int16_t> wq = arena.allocate_array<int16_t>(n);
-  Span<float> ws = arena.allocate_array<float>(k_);
-  Span<float> wl1 = arena.allocate_array<float>(k_);
-  Span<float> cen = arena.allocate_array<float>(d_);
-  Span<int16_t> xq = arena.allocate_array<int16_t>(d_);
+  Span<float> ws = arena.allocate_array<float>(k);
+  Span<float> wl1 = arena.allocate_array<float>(k);
+  Span<float> cen = arena.allocate_array<float>(d);
+  Span<int16_t> xq = arena.allocate_array<int16_t>(d);
   if (wq.empty() || ws.empty() || wl1.empty() || cen.empty() || xq.empty())
     return Status(StatusCode::kOutOfMemory, "qprojection: arena too small");
+  d_ = d;
+  k_ = k;
+  mean_ = p.mean.data();
   wq_ = wq.data();
   wscale_ = ws.data();
   wl1_ = wl1.data();
@@ -144,6 +175,7 @@ Status QuantizedProjection::init(const Projection& p, Arena& arena) {
 }
 
 void QuantizedProjection::apply(const float* x, float* y) const {
+  if (x == nullptr || y == nullptr || wq_ == nullptr) return;
   float maxabs = 0;
   for (uint32_t c = 0; c < d_; ++c) {
     centred_[c] = x[c] - mean_[c];
@@ -166,6 +198,7 @@ void QuantizedProjection::apply(const float* x, float* y) const {
 }
 
 void QuantizedProjection::error_bound(const float* x, float* bound) const {
+  if (x == nullptr || bound == nullptr || wq_ == nullptr) return;
   float maxabs = 0, l1 = 0;
   for (uint32_t c = 0; c < d_; ++c) {
     const float a = std::fabs(x[c] - mean_[c]);

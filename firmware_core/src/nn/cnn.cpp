@@ -27,7 +27,47 @@ uint32_t fan_in(const CnnShape& s, int t) {
 
 const char* cnn_tensor_name(int t) { return t >= 0 && t < CnnShape::kTensors ? kTensorNames[t] : ""; }
 
+Status check_cnn_shape(const CnnShape& s) {
+  if (s.in_channels == 0 || s.in_size == 0 || s.conv1 == 0 || s.conv2 == 0 || s.conv3 == 0 || s.hidden == 0 ||
+      s.actions == 0)
+    return Status(StatusCode::kInvalidArgument, "cnn shape: channels, input size, hidden units and actions must be > 0");
+  // The parameter count in 64 bits, each factor < 2^32: the constexpr size_t sizes of
+  // CnnShape wrap on a 32-bit controller long before this does.
+  const uint64_t k2 = static_cast<uint64_t>(CnnShape::kKernel) * CnnShape::kKernel;
+  const uint64_t after = (static_cast<uint64_t>(s.in_size) + 1u) >> 3;
+  const uint64_t flat = s.conv3 * after * after;
+  const uint64_t head = static_cast<uint64_t>(s.hidden) + s.extra;
+  const uint64_t params = k2 * (static_cast<uint64_t>(s.in_channels) * s.conv1 + static_cast<uint64_t>(s.conv1) * s.conv2 +
+                                static_cast<uint64_t>(s.conv2) * s.conv3) +
+                          flat * s.hidden + head * s.actions + 10u * 16u;
+  const uint64_t frame = static_cast<uint64_t>(s.in_size) * s.in_size * s.in_channels;
+  const uint64_t limit = static_cast<uint64_t>(static_cast<size_t>(-1)) / 16u;
+  if (s.in_size > 0xFFFFu || flat > 0xFFFFFFFFu || head > 0xFFFFFFFFu || params > limit || frame > limit)
+    return Status(StatusCode::kInvalidArgument, "cnn shape: too large for this address space");
+  return Status::ok();
+}
+
+Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const float* extra, const CnnWorkspace& ws,
+                      bool backward, const float* grads) {
+  if (ws.x0 == nullptr || ws.capacity == 0) return Status(StatusCode::kInvalidArgument, "cnn: workspace not initialised");
+  if (std::memcmp(&ws.shape, &s, sizeof(CnnShape)) != 0)
+    return Status(StatusCode::kInvalidArgument, "cnn: workspace initialised for another shape");
+  if (n == 0) return Status(StatusCode::kInvalidArgument, "cnn: batch of 0 frames");
+  if (n > ws.capacity) return Status(StatusCode::kOutOfMemory, "cnn: batch larger than the workspace's capacity");
+  if (params == nullptr) return Status(StatusCode::kInvalidArgument, "cnn: null parameter block");
+  if (s.extra != 0 && extra == nullptr && !backward)
+    return Status(StatusCode::kInvalidArgument, "cnn: null extra features for a shape with extra > 0");
+  if (backward && !ws.learning) return Status(StatusCode::kInvalidArgument, "cnn: backward on an acting workspace");
+  if (backward && grads == nullptr) return Status(StatusCode::kInvalidArgument, "cnn: null gradient block");
+  return Status::ok();
+}
+
 Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& arena) {
+  SF_RETURN_IF_ERROR(check_cnn_shape(s));
+  if (batch == 0) return Status(StatusCode::kInvalidArgument, "cnn workspace: batch must be >= 1");
+  if (static_cast<uint64_t>(batch) * s.input_floats() > static_cast<uint64_t>(static_cast<size_t>(-1)) / 16u)
+    return Status(StatusCode::kInvalidArgument, "cnn workspace: batch too large for this address space");
+  shape = CnnShape{};  // valid only once every buffer is in place
   capacity = batch;
   learning = learn;
   x0 = take(arena, static_cast<size_t>(batch) * s.input_floats());
@@ -47,10 +87,13 @@ Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& 
   }
   if (!ok) return Status(StatusCode::kOutOfMemory, "cnn workspace: arena too small");
   const GemmPanels p = gemm_panels(s, batch, learn);
-  return gemm.init(arena, p.a, p.b, p.result);
+  SF_RETURN_IF_ERROR(gemm.init(arena, p.a, p.b, p.result));
+  shape = s;
+  return Status::ok();
 }
 
 void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng) {
+  if (block == nullptr || !check_cnn_shape(s).is_ok()) return;
   std::memset(block, 0, s.param_bytes());
   for (int t = 0; t < CnnShape::kTensors; ++t) {
     const float bound = 1.0f / std::sqrt(static_cast<float>(fan_in(s, t)));
@@ -65,6 +108,9 @@ void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng) {
 }
 
 void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0) {
+  if (frames == nullptr || x0 == nullptr) return;
+  for (uint32_t i = 0; i < n; ++i)
+    if (frames[i] == nullptr) return;
   const uint32_t pixels = s.frame_pixels(), c_n = s.in_channels;
   const float scale = 1.0f / 255.0f;
   for (uint32_t i = 0; i < n; ++i) {
@@ -105,6 +151,7 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
 }
 
 void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws) {
+  if (!cnn_check_call(s, params, n, extra, ws, false).is_ok()) return;
   const float* in = ws.x0;
   for (int l = 0; l < 3; ++l) {
     const Conv2dDims d = conv_dims(s, l, n);
@@ -133,6 +180,7 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
 
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
                   bool accumulate) {
+  if (!cnn_check_call(s, params, n, nullptr, ws, true, grads).is_ok()) return;
   const uint32_t ld = s.head_in();
   linear_f32_backward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), ws.dq,
                       cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate);

@@ -11,16 +11,35 @@ namespace sf {
 namespace nn {
 
 Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap, size_t result_cap) {
-  block_a = a_cap ? arena.allocate_array<float>(a_cap).data() : nullptr;
-  block_b = b_cap ? arena.allocate_array<float>(b_cap).data() : nullptr;
-  result = result_cap ? arena.allocate_array<float>(result_cap).data() : nullptr;
-  if ((a_cap && block_a == nullptr) || (b_cap && block_b == nullptr) || (result_cap && result == nullptr))
+  float* const a = a_cap ? arena.allocate_array<float>(a_cap).data() : nullptr;
+  float* const b = b_cap ? arena.allocate_array<float>(b_cap).data() : nullptr;
+  float* const r = result_cap ? arena.allocate_array<float>(result_cap).data() : nullptr;
+  if ((a_cap && a == nullptr) || (b_cap && b == nullptr) || (result_cap && r == nullptr))
     return Status(StatusCode::kOutOfMemory, "gemm scratch: arena too small");
+  block_a = a;
+  block_b = b;
+  result = r;
   a_floats = a_cap;
   b_floats = b_cap;
   result_floats = result_cap;
   return Status::ok();
 }
+
+namespace {
+
+// The O(1) refusals of gemm_f32 (gemm.h): null operands it would touch, leading dimensions
+// below the stored rows of a matrix with more than one column.
+bool gemm_args_ok(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
+                  uint32_t ldb, const float* c, uint32_t ldc) {
+  if (m == 0 || n == 0) return true;  // C is empty: nothing is read or written
+  if (c == nullptr || (n > 1 && ldc < m)) return false;
+  if (k == 0) return true;
+  const uint32_t a_rows = op_a == Op::kN ? m : k, a_cols = op_a == Op::kN ? k : m;
+  const uint32_t b_rows = op_b == Op::kN ? k : n, b_cols = op_b == Op::kN ? n : k;
+  return a != nullptr && b != nullptr && (a_cols <= 1 || lda >= a_rows) && (b_cols <= 1 || ldb >= b_rows);
+}
+
+}  // namespace
 
 #if SF_NN_EIGEN_GEMM
 namespace {
@@ -63,6 +82,7 @@ void run(Index m, Index n, Index k, const float* a, Index lda, const float* b, I
 
 void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
               uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch& s) {
+  if (!gemm_args_ok(op_a, op_b, m, n, k, a, lda, b, ldb, c, ldc)) return;
   if (!accumulate) {
     for (uint32_t j = 0; j < n; ++j) std::memset(c + static_cast<size_t>(j) * ldc, 0, sizeof(float) * m);
   }
@@ -92,6 +112,7 @@ void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float*
 
 void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
               uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch&) {
+  if (!gemm_args_ok(op_a, op_b, m, n, k, a, lda, b, ldb, c, ldc)) return;
   auto b_at = [&](uint32_t p, uint32_t j) {
     return op_b == Op::kN ? b[static_cast<size_t>(j) * ldb + p] : b[static_cast<size_t>(p) * ldb + j];
   };

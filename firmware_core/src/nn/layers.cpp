@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "linear_avx512.h"
 
@@ -13,6 +14,13 @@ namespace sf {
 namespace nn {
 
 namespace {
+
+// Conv dimensions the kernels can work with: stride and kernel > 0 (out_h() divides by the
+// stride) and a kernel no larger than the padded input (else out_h() wraps around).
+bool conv_dims_ok(const Conv2dDims& d) {
+  return d.batch > 0 && d.in_c > 0 && d.out_c > 0 && d.stride > 0 && d.kernel > 0 && d.kernel <= d.in_h + 2 * d.pad &&
+         d.kernel <= d.in_w + 2 * d.pad;
+}
 
 // Output columns ow whose input column iw = ow*stride - pad + kw lies inside [0, in_w).
 void valid_range(uint32_t out_w, uint32_t in_w, uint32_t stride, uint32_t pad, uint32_t kw, uint32_t& lo,
@@ -120,6 +128,9 @@ void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_c
 }  // namespace
 
 void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+  if (!conv_dims_ok(d) || in == nullptr || col == nullptr || n0 > d.batch || n_count > d.batch - n0 ||
+      ld < static_cast<size_t>(n_count) * d.out_h() * d.out_w())
+    return;
 #if defined(__AVX512F__)
   if (im2col_s2k3_applies(d)) {
     im2col_s2k3(d, in, n0, n_count, col, ld);
@@ -259,11 +270,15 @@ void col2im_block(const Conv2dDims& d, const float* col, size_t ld, uint32_t n0,
 }  // namespace
 
 void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t count, float* din) {
+  if (!conv_dims_ok(d) || col == nullptr || din == nullptr || n0 > d.batch || count > d.batch - n0) return;
   col2im_block(d, col, static_cast<size_t>(count) * d.out_h() * d.out_w(), n0, count, din);
 }
 
 void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
                         float* block_buf, float* out, GemmScratch& s) {
+  if (!conv_dims_ok(d) || in == nullptr || w == nullptr || b == nullptr || out == nullptr ||
+      (col_full == nullptr && block_buf == nullptr))
+    return;
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   const uint32_t block = conv_block_samples(d);
   for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
@@ -286,6 +301,9 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
 void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
                          const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s,
                          bool accumulate) {
+  if (!conv_dims_ok(d) || (in == nullptr && col_full == nullptr) || w == nullptr || dout == nullptr || dw == nullptr ||
+      db == nullptr || block_buf == nullptr)
+    return;
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   for (uint32_t co = 0; co < d.out_c; ++co) {
     const float* row = dout + static_cast<size_t>(co) * m;
@@ -333,6 +351,7 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
+  if (x == nullptr || w == nullptr || b == nullptr || y == nullptr || d.x_stride() < d.in || d.y_stride() < d.out) return;
   const uint32_t ldy = d.y_stride();
 #if SF_NN_LINEAR_AVX512
   // Large layers (fc1): W read in place, no packing (see linear_avx512.h).
@@ -359,6 +378,9 @@ void linear_f32_forward(const LinearDims& d, const float* x, const float* w, con
 
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
                          float* dx, GemmScratch& s, bool accumulate) {
+  if (x == nullptr || w == nullptr || dy == nullptr || dw == nullptr || db == nullptr || d.x_stride() < d.in ||
+      d.y_stride() < d.out)
+    return;
   const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
   // dW (in x out) = x (in x N) * dy^T (N x out). Accumulating into a zeroed block saves a
   // memset of the 8 MB fc1 gradient per step (the DQN's Adam zeroes gradients as it reads them).
@@ -381,14 +403,17 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
 }
 
 void relu_f32_forward(float* x, size_t n) {
+  if (x == nullptr) return;
   for (size_t i = 0; i < n; ++i) x[i] = x[i] > 0.0f ? x[i] : 0.0f;
 }
 
 void relu_f32_backward(const float* y, float* dy, size_t n) {
+  if (y == nullptr || dy == nullptr) return;
   for (size_t i = 0; i < n; ++i) dy[i] = y[i] > 0.0f ? dy[i] : 0.0f;
 }
 
 float huber_f32_forward(const float* pred, const float* target, uint32_t n, float delta) {
+  if ((n && (pred == nullptr || target == nullptr)) || !(delta > 0.0f)) return std::numeric_limits<float>::quiet_NaN();
   double sum = 0.0;
   for (uint32_t i = 0; i < n; ++i) {
     const float e = pred[i] - target[i];
@@ -399,6 +424,7 @@ float huber_f32_forward(const float* pred, const float* target, uint32_t n, floa
 }
 
 void huber_f32_backward(const float* pred, const float* target, uint32_t n, float delta, float* dpred) {
+  if (pred == nullptr || target == nullptr || dpred == nullptr || !(delta > 0.0f)) return;
   const float inv_n = n ? 1.0f / static_cast<float>(n) : 0.0f;
   for (uint32_t i = 0; i < n; ++i) {
     const float e = pred[i] - target[i];

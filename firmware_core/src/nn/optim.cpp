@@ -1,6 +1,7 @@
 #include "slowfeat/nn/optim.h"
 
 #include <cmath>
+#include <limits>
 
 namespace sf {
 namespace nn {
@@ -28,17 +29,31 @@ void adam_impl(const AdamConfig& c, uint64_t t, float grad_scale, float* params,
 
 }  // namespace
 
+namespace {
+
+bool adam_args_ok(const AdamConfig& c, uint64_t t, float grad_scale, const float* params, const float* grads,
+                  const float* m, const float* v, size_t n) {
+  if (n != 0 && (params == nullptr || grads == nullptr || m == nullptr || v == nullptr)) return false;
+  return t >= 1 && std::isfinite(c.lr) && c.beta1 >= 0.0f && c.beta1 < 1.0f && c.beta2 >= 0.0f && c.beta2 < 1.0f &&
+         c.eps >= 0.0f && std::isfinite(c.eps) && std::isfinite(grad_scale);
+}
+
+}  // namespace
+
 void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
                    float* v, size_t n) {
+  if (!adam_args_ok(c, t, grad_scale, params, grads, m, v, n)) return;
   adam_impl<false>(c, t, grad_scale, params, grads, nullptr, m, v, n);
 }
 
 void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, float* params, float* grads, float* m,
                              float* v, size_t n) {
+  if (!adam_args_ok(c, t, grad_scale, params, grads, m, v, n)) return;
   adam_impl<true>(c, t, grad_scale, params, grads, grads, m, v, n);
 }
 
 float grad_norm_f32(const float* g, size_t n) {
+  if (g == nullptr && n != 0) return std::numeric_limits<float>::quiet_NaN();
   // 16 independent partial sums: vectorisable without reassociation, and in a fixed order.
   float acc[16] = {};
   size_t i = 0;

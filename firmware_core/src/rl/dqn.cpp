@@ -38,6 +38,18 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     return Status(StatusCode::kInvalidArgument, "dqn: n_step must be in 1..100");
   if (!(config.gamma >= 0.0f && config.gamma <= 1.0f) || !(config.eval_epsilon >= 0.0f && config.eval_epsilon <= 1.0f))
     return Status(StatusCode::kInvalidArgument, "dqn: gamma and eval_epsilon must lie in [0, 1]");
+  if (!(config.epsilon_start >= 0.0f && config.epsilon_start <= 1.0f) ||
+      !(config.epsilon_end >= 0.0f && config.epsilon_end <= 1.0f))
+    return Status(StatusCode::kInvalidArgument, "dqn: epsilon_start and epsilon_end must lie in [0, 1]");
+  const nn::AdamConfig& adam = config.adam;
+  if (!(adam.lr >= 0.0f) || !std::isfinite(adam.lr) || !(adam.beta1 >= 0.0f && adam.beta1 < 1.0f) ||
+      !(adam.beta2 >= 0.0f && adam.beta2 < 1.0f) || !(adam.eps >= 0.0f) || !std::isfinite(adam.eps))
+    return Status(StatusCode::kInvalidArgument, "dqn: Adam needs a finite lr >= 0, betas in [0, 1), a finite eps >= 0");
+  if (!(config.huber_delta > 0.0f) || !std::isfinite(config.huber_delta) || std::isnan(config.grad_clip_norm) ||
+      std::isinf(config.grad_clip_norm))
+    return Status(StatusCode::kInvalidArgument, "dqn: huber_delta must be finite > 0, grad_clip_norm finite");
+  SF_RETURN_IF_ERROR(nn::check_cnn_shape(shape));
+  ready_ = false;
   shape_ = shape;
   config_ = config;
   schedule_ = EpsilonSchedule{config.epsilon_start, config.epsilon_end, config.epsilon_decay_steps};
@@ -79,10 +91,12 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
   std::memset(adam_m_, 0, shape.param_bytes());
   std::memset(adam_v_, 0, shape.param_bytes());
   env_steps_ = grad_steps_ = adam_t_ = episodes_ = 0;
+  ready_ = true;
   return Status::ok();
 }
 
 uint32_t DqnAgent::greedy(const uint8_t* frame, const float* extra, float* q) {
+  if (!ready_ || frame == nullptr || (shape_.extra && extra == nullptr)) return kNoAction;
   nn::CnnWorkspace& ws = act_ws_;
   nn::cnn_load_frames(shape_, &frame, 1, ws.x0);
   nn::cnn_forward(shape_, online_, 1, extra, ws);
@@ -91,6 +105,7 @@ uint32_t DqnAgent::greedy(const uint8_t* frame, const float* extra, float* q) {
 }
 
 uint32_t DqnAgent::act_with_epsilon(const uint8_t* frame, const float* extra, float epsilon, Pcg32& rng) {
+  if (!ready_ || frame == nullptr || (shape_.extra && extra == nullptr)) return kNoAction;
   // One uniform draw per decision whatever the outcome, so the stream stays aligned.
   if (rng.uniform() < epsilon) return rng.below(shape_.actions);
   return greedy(frame, extra);
@@ -101,12 +116,16 @@ uint32_t DqnAgent::act(const uint8_t* frame, const float* extra) {
 }
 
 void DqnAgent::begin_episode(const uint8_t* frame, const float* extra) {
+  if (!ready_ || frame == nullptr || (shape_.extra && extra == nullptr)) return;
   replay_.begin_episode(frame, extra);
   ++episodes_;
 }
 
 void DqnAgent::observe(uint32_t action, float reward, const uint8_t* next_frame, const float* next_extra,
                        bool terminated) {
+  if (!ready_ || action >= shape_.actions || !std::isfinite(reward) || next_frame == nullptr ||
+      (shape_.extra && next_extra == nullptr))
+    return;
   replay_.add_step(action, reward, terminated, next_frame, next_extra);
   ++env_steps_;
   if (env_steps_ >= config_.learning_starts && env_steps_ % config_.train_every == 0 && replay_.size() > 0)
@@ -114,7 +133,9 @@ void DqnAgent::observe(uint32_t action, float reward, const uint8_t* next_frame,
   if (env_steps_ % config_.target_update_every == 0) update_target();
 }
 
-void DqnAgent::update_target() { std::memcpy(target_, online_, shape_.param_bytes()); }
+void DqnAgent::update_target() {
+  if (ready_) std::memcpy(target_, online_, shape_.param_bytes());
+}
 
 void DqnAgent::run_task(void* self, uint32_t task) { static_cast<DqnAgent*>(self)->train_rows(task); }
 
@@ -222,6 +243,7 @@ float DqnAgent::train_step() {
 }
 
 Result<size_t> DqnAgent::save(Span<uint8_t> out, bool with_replay) const {
+  if (!ready_) return Status(StatusCode::kInvalidArgument, "dqn save: agent not initialised");
   if (out.size() < state_blob_bytes(shape_, config_, with_replay))
     return Status(StatusCode::kOutOfMemory, "dqn save: buffer smaller than state_blob_bytes()");
   BlobWriter w(out, kKind);
@@ -256,6 +278,7 @@ Result<size_t> DqnAgent::save(Span<uint8_t> out, bool with_replay) const {
 }
 
 Status DqnAgent::load(Span<const uint8_t> blob) {
+  if (!ready_) return Status(StatusCode::kInvalidArgument, "dqn load: agent not initialised");
   const Result<BlobReader> opened = BlobReader::open(blob, kKind);
   SF_RETURN_IF_ERROR(opened.status());
   const BlobReader& r = opened.value();

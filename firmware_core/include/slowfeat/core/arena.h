@@ -14,19 +14,26 @@ class Arena {
  public:
   static constexpr size_t kDefaultAlign = 64;  // a cache line; also enough for AVX-512 loads
 
+  // A null `memory` gives an arena of capacity 0 (every allocation fails).
   Arena(void* memory, size_t capacity_bytes);
 
   // Returns `bytes` of memory aligned to `align` (a power of two), or nullptr when the arena
   // is exhausted (and remembers the failure, see failed()). Memory is not zeroed.
   void* allocate(size_t bytes, size_t align = kDefaultAlign);
 
+  // `count` elements of T; an empty Span (and failed()) when they do not fit, including a
+  // count whose byte size would overflow size_t (a 32-bit controller reaches that quickly).
   template <typename T>
   Span<T> allocate_array(size_t count, size_t align = kDefaultAlign) {
+    if (count > static_cast<size_t>(-1) / sizeof(T)) {
+      failed_ = true;
+      return Span<T>();
+    }
     void* p = allocate(count * sizeof(T), align < alignof(T) ? alignof(T) : align);
     return p ? Span<T>(static_cast<T*>(p), count) : Span<T>();
   }
 
-  // Scratch use: remember the fill level, rewind to it later. The high-water mark keeps the
+  // Scratch use: remember the fill level, rewind to it later (a mark above used() is ignored). The high-water mark keeps the
   // largest fill ever reached, so the budget covers the scratch peak too.
   size_t mark() const { return used_; }
   void rewind(size_t mark);

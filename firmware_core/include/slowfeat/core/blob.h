@@ -62,6 +62,11 @@ struct BlobTensor {
   size_t data_bytes = 0;
 };
 
+// Argument checks (every entry point returns a Status; nothing is written on a refusal):
+// BlobWriter refuses a null or too small `out` (kOutOfMemory), a kind over 15 characters, an
+// empty / long name, an unknown dtype, a rank outside 0..4, a null `data` (kInvalidArgument);
+// BlobReader::open validates everything once, so find()/read() only check their own
+// arguments (null name or output: kInvalidArgument) and record() an index past the end.
 class BlobWriter {
  public:
   // Writes into `out`; `kind` tags what the blob holds (<= 15 chars).
@@ -96,10 +101,11 @@ class BlobReader {
 
   uint32_t record_count() const { return count_; }
   const char* kind() const { return kind_; }
-  // i-th record, in file order (i < record_count()).
+  // i-th record, in file order; an empty BlobTensor (name "", no data) for i >= record_count().
   BlobTensor record(uint32_t i) const;
   Result<BlobTensor> find(const char* name) const;
-  // Copies a tensor into `out`, checking that its dtype and shape match exactly.
+  // Copies a tensor into `out`, checking that its dtype and shape match exactly (`out` must
+  // hold the tensor's bytes: the shape the caller passes says how many).
   Status read(const char* name, DType dtype, const Shape& shape, void* out) const;
   template <typename T>
   Status read(const char* name, TensorView<T> out) const {

@@ -34,6 +34,8 @@ class Pcg32 {
   float normal(float mean, float stddev) { return mean + stddev * normal(); }
 
   Pcg32State state() const;
+  // Restores a state() result. An even increment (not a valid PCG stream) is made odd rather
+  // than refused, so any state keeps the generator's full period.
   void set_state(const Pcg32State& s);
 
  private:

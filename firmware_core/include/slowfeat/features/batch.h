@@ -14,6 +14,7 @@
 // arrays with a cyclic Jacobi eigen-solver (Eigen's solver links malloc even for fixed sizes).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -38,10 +39,15 @@ struct FitReport {
   double kept_variance = 0;     // PCA: sum of the k values; SFA: variance of the whitened space
 };
 
+// Both check the accumulator (initialised, >= 2 samples), 0 < k <= D, a finite rank_threshold
+// >= 0 and that `out` is storage for D and k (spans large enough: kOutOfMemory) before any
+// work; a refusal leaves `out` untouched. `report` may be null.
 Status fit_pca(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report);
 Status fit_sfa(const MomentsAccumulator& m, const FitOptions& opt, Projection& out, FitReport* report);
 // Host fast path for many rows: Y = (X - mean) W^T as one float GEMM (Eigen; allocates a
-// rows x D temporary). Projection::apply_rows is the heap-free per-row equivalent.
+// rows x D temporary). Projection::apply_rows is the heap-free per-row equivalent. Like it,
+// does nothing for a null x or y or a projection whose storage does not match its D and k
+// (Projection::valid()).
 void project_rows_gemm(const Projection& p, const float* x, size_t rows, float* y);
 
 namespace detail {
@@ -67,7 +73,8 @@ inline Status check_common(const MomentsAccumulator& m, const FitOptions& opt, c
   if (opt.k == 0 || opt.k > m.dim()) return Status(StatusCode::kInvalidArgument, "fit: need 0 < k <= D");
   if (out.input_dim != m.dim() || out.output_dim != opt.k)
     return Status(StatusCode::kShapeMismatch, "fit: projection storage has other D or k");
-  if (!(opt.rank_threshold >= 0)) return Status(StatusCode::kInvalidArgument, "fit: bad rank threshold");
+  if (!out.valid()) return Status(StatusCode::kOutOfMemory, "fit: projection spans smaller than D and k say");
+  if (!(opt.rank_threshold >= 0) || !std::isfinite(opt.rank_threshold)) return Status(StatusCode::kInvalidArgument, "fit: bad rank threshold");
   return Status::ok();
 }
 

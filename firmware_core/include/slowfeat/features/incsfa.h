@@ -65,18 +65,25 @@ struct IncSfaParams {
 class IncSfa {
  public:
   static size_t arena_bytes(const IncSfaParams& params);
-  // Carves all state from `arena` and draws the initial vectors from `rng`.
+  // Carves all state from `arena` and draws the initial vectors from `rng`. Checks every
+  // parameter once here (dims 0 < k <= K <= D, each float finite and in its range, state
+  // that fits the address space: kInvalidArgument; arena too small: kOutOfMemory), so the
+  // per-sample calls below check only their pointers. A refused init leaves the object as it
+  // was (the arena may have handed out part of the blocks).
   Status init(const IncSfaParams& params, Arena& arena, Pcg32& rng);
 
-  // One sample (D floats). NaN/Inf returns kNumerical and changes nothing.
+  // One sample (D floats). NaN/Inf returns kNumerical and changes nothing; a null x or a
+  // call before init() returns kInvalidArgument.
   Status update(const float* x);
   // The next sample starts a new trajectory (no derivative across the boundary).
   void end_trajectory() { has_prev_ = false; }
 
-  // Current slow features y[k] of x; uses internal scratch (not thread-safe), no heap.
+  // Current slow features y[k] of x; uses internal scratch (not thread-safe), no heap. Does
+  // nothing (y untouched) for a null x or y or before a successful init().
   void features(const float* x, float* y);
   // Writes the current linear map (mean, k x D matrix, delta estimates) into `out`, which
-  // must have D and k of this object.
+  // must have D and k of this object (kShapeMismatch) and spans that hold them (kOutOfMemory);
+  // kInvalidArgument before init().
   Status export_projection(Projection& out) const;
 
   const IncSfaParams& params() const { return p_; }

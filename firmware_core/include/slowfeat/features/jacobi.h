@@ -11,7 +11,9 @@ namespace sf {
 namespace features {
 
 // a: n x n symmetric (row-major, destroyed); vectors: n x n, column j = eigenvector j;
-// values: n, ascending. kNumerical if it has not converged after max_sweeps.
+// values: n, ascending. kNumerical if it has not converged after max_sweeps or `a` holds
+// NaN/Inf (then values and vectors are untouched); kInvalidArgument for n = 0, n > 65535 (the
+// n x n indices are 32-bit) or a null pointer.
 Status jacobi_eigen_symmetric(double* a, uint32_t n, double* values, double* vectors, uint32_t max_sweeps = 60);
 
 }  // namespace features

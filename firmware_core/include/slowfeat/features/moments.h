@@ -9,6 +9,11 @@
 //   covariance              = M / (n - 1)                   (ddof = 1)
 //   derivative 2nd moment   = sum dx dx^T / (n_d - 1)       (not centred; n_d derivatives)
 //
+// Argument checks: init() validates D and the storage once; afterwards each call checks only
+// what it is given (a null sample or block: kInvalidArgument; NaN/Inf: kNumerical; an output
+// span too small: kOutOfMemory; a call before init(): kInvalidArgument), O(1) besides the
+// finiteness scan the statistics need anyway. A refused call changes nothing.
+//
 // Memory: the caller provides storage_doubles(D) doubles (two D x D matrices, lower triangle
 // used, plus four D-vectors); nothing allocates. add() is the O(D^2) per-sample update for
 // the controller; add_block() processes many rows at once through Eigen's symmetric rank-k
@@ -32,7 +37,8 @@ class MomentsAccumulator {
   }
 
   MomentsAccumulator() = default;
-  // storage.size() >= storage_doubles(dim); zeroes it. `derivatives = false` skips the
+  // storage.size() >= storage_doubles(dim) (non-null); zeroes it. A D whose storage would
+  // not fit the address space (2 D^2 doubles on a 32-bit controller) is refused. `derivatives = false` skips the
   // derivative moment (PCA needs only the covariance: half the work).
   Status init(Span<double> storage, uint32_t dim, bool derivatives = true);
   void reset();  // forget all data, keep the storage

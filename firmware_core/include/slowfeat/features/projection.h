@@ -30,24 +30,40 @@ struct Projection {
   Span<float> matrix;        // [k x D] row-major
   Span<double> values;       // [k] variance (PCA) or delta (SFA, IncSFA), in output order
 
+  // Refuses k = 0, D = 0, k > D (kInvalidArgument) and an arena too small (kOutOfMemory).
   static Result<Projection> allocate(Arena& arena, uint32_t input_dim, uint32_t output_dim);
   // Bytes allocate() may take from an arena (worst case, alignment included).
   static size_t arena_bytes(uint32_t input_dim, uint32_t output_dim);
 
-  // y[k] = W (x - mean). No heap, O(k D).
+  // True when the spans hold D, k x D and k elements (what allocate() and load_projection()
+  // give). O(1): the per-call functions below check it, the rest was checked when the
+  // projection was allocated or loaded.
+  bool valid() const {
+    return input_dim != 0 && output_dim != 0 && mean.data() && matrix.data() && values.data() &&
+           mean.size() >= input_dim && matrix.size() >= static_cast<size_t>(output_dim) * input_dim &&
+           values.size() >= output_dim;
+  }
+
+  // y[k] = W (x - mean). No heap, O(k D). Does nothing (y untouched) for a null x or y or a
+  // projection that is not valid(): the hot path returns no Status, so check valid() once.
   void apply(const float* x, float* y) const;
-  // `rows` rows of x (D each) to rows of y (k each).
+  // `rows` rows of x (D each) to rows of y (k each); the same refusals as apply().
   void apply_rows(const float* x, size_t rows, float* y) const;
 };
 
 // Blob: records "meta" (u32[4]: method, D, k, 0), "mean" f32[D], "matrix" f32[k, D],
 // "values" f64[k].
 size_t projection_blob_bytes(uint32_t input_dim, uint32_t output_dim);
+// kInvalidArgument for a projection whose spans disagree with D and k; kOutOfMemory when `out`
+// is smaller than projection_blob_bytes().
 Result<size_t> save_projection(const Projection& p, Span<uint8_t> out);
-// Reads D and k from a blob (to size the storage before load_projection()).
+// Reads D and k from a blob (to size the storage before load_projection()); null outputs are
+// refused (kInvalidArgument).
 Status peek_projection(const BlobReader& reader, uint32_t* input_dim, uint32_t* output_dim,
                        ProjectionMethod* method);
-// `p` must be allocated with the blob's D and k.
+// `p` must be allocated with the blob's D and k (kShapeMismatch otherwise, kOutOfMemory for
+// spans smaller than D and k say). A refused load leaves `p` untouched: a blob with NaN/Inf
+// weights or values is refused (kCorrupt) before anything is copied into `p`.
 Status load_projection(const BlobReader& reader, Projection& p);
 
 // Fixed-point apply for the controller: weights in Q15 with one float scale per output row,
@@ -59,11 +75,14 @@ class QuantizedProjection {
  public:
   static size_t arena_bytes(uint32_t input_dim, uint32_t output_dim);
   // Quantises `p` into memory from `arena` (the float projection stays valid and is used
-  // for the mean). Scratch for apply() is allocated here too.
+  // for the mean). Scratch for apply() is allocated here too. Refuses a projection that is
+  // not valid() (kInvalidArgument), NaN/Inf weights or mean (kNumerical) and an arena too
+  // small (kOutOfMemory), leaving this object as it was.
   Status init(const Projection& p, Arena& arena);
-  // y[k] from x[D]; no heap.
+  // y[k] from x[D]; no heap. Does nothing (y untouched) before a successful init() or for a
+  // null x or y: the dimensions were checked once by init().
   void apply(const float* x, float* y) const;
-  // The analytic bound above for input x, per output (k values into bound).
+  // The analytic bound above for input x, per output (k values into bound); the same refusals.
   void error_bound(const float* x, float* bound) const;
   uint32_t input_dim() const { return d_; }
   uint32_t output_dim() const { return k_; }

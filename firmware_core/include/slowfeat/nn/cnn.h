@@ -58,8 +58,16 @@ constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learnin
 // Activations and scratch for batches of up to `batch` frames. Both modes keep one im2col
 // block buffer for all layers (conv2d_f32_* work block by block); learning also keeps each
 // layer's whole im2col for backward, and the gradient buffers.
+//
+// Argument checks: init() checks the shape (check_cnn_shape), the batch (>= 1) and the arena
+// once and records the shape; the per-call functions below (void: they run every step) then
+// check in O(1) what can differ per call (n in 1..capacity, the same shape, non-null
+// buffers, a learning workspace for backward) and do nothing, leaving every output
+// untouched, when a check fails. The layer kernels (layers.h, gemm.h) take raw pointers and
+// trust these checks; see their header comments.
 struct CnnWorkspace {
   uint32_t capacity = 0;
+  CnnShape shape{};         // what init() planned for (all zero before init)
   bool learning = false;
   float* x0 = nullptr;        // input [C][N][H][W], pixels/255
   float* col[3] = {};         // learning: each conv layer's whole im2col, kept for backward
@@ -110,17 +118,29 @@ inline const float* cnn_tensor(const CnnShape& s, const float* block, int t) { r
 // PyTorch's default initialisation (kaiming_uniform(a=sqrt(5)) for weights and the matching
 // bias rule): every value uniform in [-1/sqrt(fan_in), 1/sqrt(fan_in)), drawn in state_dict
 // order as (2u - 1) * bound with u = rng.uniform(); padding set to zero.
-// tools/reference/make_cnn_reference.py reproduces these bits exactly.
+// tools/reference/make_cnn_reference.py reproduces these bits exactly. Does nothing for a
+// null block or a shape check_cnn_shape() refuses.
 void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng);
 
-// Converts `n` frames (each H x W x C uint8, HWC as a camera delivers) to ws.x0 (pixels/255, CNHW).
+// Converts `n` frames (each H x W x C uint8, HWC as a camera delivers) to ws.x0 (pixels/255,
+// CNHW); x0 holds n * s.input_floats(). Does nothing (x0 untouched) when frames, x0 or any
+// frame pointer is null.
 void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0);
+
+// The checks of cnn_forward / cnn_backward as a Status, for callers that want the reason
+// (call it once when setting up a loop: nothing it checks changes between steps).
+// kInvalidArgument: n = 0, null params/extra/grads, a workspace never initialised or
+// initialised for another shape, backward on an acting workspace; kOutOfMemory: n > capacity.
+Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const float* extra,
+                      const CnnWorkspace& ws, bool backward, const float* grads = nullptr);
 
 // Forward of n <= ws.capacity inputs already in ws.x0; `extra` is [n][s.extra] (nullptr if
 // s.extra == 0). Results: ws.q [n][actions], hidden layer in ws.z (row stride head_in()).
+// Does nothing when cnn_check_call(s, params, n, extra, ws, false) fails.
 void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws);
 // Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
-// overwritten, or added to with `accumulate`.
+// overwritten, or added to with `accumulate`. Does nothing when cnn_check_call(..., true,
+// grads) fails.
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
                   bool accumulate = false);
 

@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "slowfeat/core/span.h"
+#include "slowfeat/core/status.h"
 
 namespace sf {
 namespace nn {
@@ -93,7 +94,14 @@ struct CnnShape {
   }
 };
 
-// PyTorch state_dict names of the ten tensors (index as in CnnShape::tensor_count).
+// kInvalidArgument unless every size is positive (extra may be 0), the input survives the
+// three stride-2 convolutions (in_size >= 1) and the parameter block's byte count fits size_t
+// (32 bits on the controller; the constexpr sizes above would wrap silently).
+// CnnWorkspace::init and DqnAgent::init call it.
+Status check_cnn_shape(const CnnShape& s);
+
+// PyTorch state_dict names of the ten tensors (index as in CnnShape::tensor_count); "" for
+// an index outside 0..9.
 const char* cnn_tensor_name(int t);
 
 // The paper's network: 2,125,865 parameters, 4.9 M MACs per frame.

@@ -45,10 +45,16 @@ struct GemmScratch {
            (b_floats ? Arena::worst_case_bytes(b_floats * sizeof(float)) : 0) +
            (result_floats ? Arena::worst_case_bytes(result_floats * sizeof(float)) : 0);
   }
+  // kOutOfMemory when the arena cannot hold the panels; this object is then left as it was.
   Status init(Arena& arena, size_t a_cap, size_t b_cap, size_t result_cap = 0);
 };
 
 enum class Op : uint8_t { kN, kT };
+
+// Does nothing (C untouched) for a null A, B or C where the product reads or writes them, or
+// a leading dimension smaller than the rows of a stored matrix with more than one column
+// (BLAS's rule, which the callers in layers.cpp meet). The panel capacities are planned once
+// by GemmScratch::init (too small panels only cost Eigen's heap fallback on the host).
 
 void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda,
               const float* b, uint32_t ldb, float* c, uint32_t ldc, bool accumulate, GemmScratch& scratch);

@@ -7,6 +7,14 @@
 //   conv weights      [O][I][KH][KW] (OIHW, as PyTorch); bias [O]
 //   linear input      [N][in] row-major; weights [out][in] (as PyTorch); output [N][out]
 // Backward functions overwrite (not accumulate) the gradients they produce.
+//
+// Argument checks: these kernels run many times per step on raw pointers that carry no size,
+// so they cannot check buffer lengths; cnn_forward/cnn_backward check the workspace once
+// per call (cnn.h) and CnnWorkspace::init sized every buffer. Each kernel still refuses, in
+// O(1) and leaving its outputs untouched, what it can see: a null buffer, a stride or kernel
+// of 0 (a division by zero in out_h()), a kernel larger than the padded input, a row stride
+// below the row length, a block of samples past the batch. huber_f32_forward returns NaN for
+// null inputs or delta <= 0 (so a caller's finiteness check sees it).
 #pragma once
 
 #include <cstddef>

@@ -15,6 +15,13 @@ struct AdamConfig {
   float eps = 1e-8f;
 };
 
+// Argument checks (O(1) per call, the loops are O(n)): the step functions do nothing (params
+// and moments untouched) for a null block when n > 0, t = 0 (no bias correction exists), a
+// config that is not finite lr, betas in [0, 1), finite eps >= 0, or a NaN/Inf grad_scale.
+// grad_norm_f32 returns NaN for a null block with n > 0. clip_scale cannot fail: it needs
+// max_norm > 0 (DqnConfig disables clipping before calling it) and gives 1 for a NaN norm
+// (the NaN stays in the gradient it would scale, where the caller's check sees it).
+//
 // One Adam step t (1-based, after increment) with gradients scaled by `grad_scale` (the
 // clipping factor, fused here to save a pass over memory):
 //   g = scale * grad; m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2

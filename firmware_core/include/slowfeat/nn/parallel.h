@@ -24,6 +24,7 @@ class SerialFor final : public ParallelFor {
  public:
   uint32_t workers() const override { return 1; }
   void run(TaskFn fn, void* context, uint32_t tasks) override {
+    if (fn == nullptr) return;
     for (uint32_t i = 0; i < tasks; ++i) fn(context, i);
   }
 };

@@ -65,8 +65,17 @@ struct DqnConfig {
 
 constexpr size_t kDqnCounterCount = 4;
 
+// Argument checks: init() checks the whole config (ranges, every float finite), the shape
+// (nn::check_cnn_shape) and the arena once, so the per-step calls check only what the caller
+// hands them each step. act*/greedy() return kNoAction (q untouched, no random draw) before a
+// successful init() or for a null frame (or null extra when shape.extra > 0);
+// begin_episode()/observe() store and count nothing for those, or for an action outside
+// 0..actions-1 or a NaN/Inf reward; train_step() returns 0 and update_target() does nothing
+// before init(); save()/load() return kInvalidArgument before init().
 class DqnAgent {
  public:
+  static constexpr uint32_t kNoAction = 0xFFFFFFFFu;
+
   static constexpr uint32_t per_task(const DqnConfig& c) { return (c.batch + c.tasks - 1) / c.tasks; }
   // Learner memory, excluding the replay buffer: online, target, gradient (one per task) and
   // the two Adam moment blocks.
@@ -191,6 +200,7 @@ class DqnAgent {
   uint64_t episodes_ = 0;
   float last_loss_ = 0.0f;
   float last_grad_norm_ = 0.0f;
+  bool ready_ = false;  // init() succeeded
 };
 
 }  // namespace rl

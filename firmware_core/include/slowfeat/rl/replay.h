@@ -26,8 +26,16 @@ struct Transition {
   bool terminated;          // reached a terminal state: no bootstrap
 };
 
+// Argument checks: init() validates the sizes once (and refuses slot arrays that would not fit
+// the address space); the per-step calls then check only their pointers: begin_episode() and
+// add_step() store nothing for a null frame, a null extra when extra > 0, or before init().
+// Indices past the slots give empty results (get(): all pointers null; n_step_return(): a
+// zero return and discount) rather than reads out of bounds.
 class ReplayBuffer {
  public:
+  // sample_index() of a buffer without a transition.
+  static constexpr uint32_t kNoSlot = 0xFFFFFFFFu;
+
   // Slots = capacity + 1, so that `capacity` transitions fit even with an episode boundary.
   static constexpr size_t slots_for(uint32_t capacity) { return static_cast<size_t>(capacity) + 1; }
   static constexpr size_t arena_bytes(uint32_t capacity, size_t frame_bytes, uint32_t extra) {
@@ -48,7 +56,8 @@ class ReplayBuffer {
   // Number of stored transitions (slots with a valid next state).
   uint32_t size() const { return transitions_; }
   size_t slots() const { return slots_; }
-  // Uniform sample of a slot index with a transition (caller: size() > 0).
+  // Uniform sample of a slot index with a transition; kNoSlot when size() == 0 (instead of
+  // looping for ever).
   uint32_t sample_index(Pcg32& rng) const;
   Transition get(uint32_t slot) const;
   // n-step return from a slot with a transition: R = r_0 + gamma r_1 + ... over at most n
@@ -75,7 +84,9 @@ class ReplayBuffer {
   const uint8_t* flags() const { return flags_; }
   size_t frame_bytes() const { return frame_bytes_; }
   uint32_t extra() const { return extra_; }
-  // Cursor state: head (next slot to write), filled slots, transitions.
+  // Cursor state: head (next slot to write), filled slots, transitions (a null `out` is
+  // ignored). set_cursor() refuses a null `in` (kInvalidArgument) and a cursor that does not
+  // fit this buffer (kCorrupt).
   void cursor(uint64_t out[3]) const;
   Status set_cursor(const uint64_t in[3]);
 

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Every public firmware_core function must have a bad-argument case: fails when a function
+# that libfirmware_core.a defines (strong text symbols in namespace sf, outside anonymous and
+# detail namespaces) is named, in double quotes, in neither table of the test source
+# (kCases / kCannotFail in tests/firmware_core/entry_points_test.cpp).
+#
+#   tools/check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]
+#
+# NAMESPACE... (core, features, nn, rl) restricts the check to those parts of sf; without it
+# every sf function is checked. Inline and template functions are weak or absent in nm, so
+# the test lists those by hand.
+#
+# Test of the check itself: removing any row from kCases makes it fail, naming the function.
+set -euo pipefail
+nm_tool="${1:?usage: check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]}"
+library="${2:?no library}"
+source="${3:?no test source}"
+shift 3
+[ -f "$library" ] || { echo "check_entry_point_cases.sh: no library at '$library'" >&2; exit 2; }
+[ -f "$source" ] || { echo "check_entry_point_cases.sh: no test source at '$source'" >&2; exit 2; }
+
+# Object files named as "pending-source:NAME" in the test source (sources that another branch
+# adds while this check lands) are skipped; every other object is checked.
+pending=$(grep -o '"pending-source:[^"]*"' "$source" | sed -E 's/"pending-source:(.*)"/\1.o/' | sort -u || true)
+
+# "T" only: out-of-line copies of inline functions and template instantiations are weak ("W").
+# Demangled "R ns::Class::fn<T>(args) const" -> "ns::Class::fn".
+functions=$("$nm_tool" -C --defined-only "$library" 2>/dev/null |
+  awk -v pending="$pending" '
+    BEGIN { n = split(pending, p, "\n"); for (i = 1; i <= n; ++i) skip[p[i]] = 1 }
+    /:$/ { member = substr($0, 1, length($0) - 1); next }
+    $2 == "T" && !(member in skip) { $1 = ""; $2 = ""; sub(/^ +/, ""); print }' |
+  sed -E ':a; s/<[^<>]*>//g; ta' | sed -E 's/\(.*//; s/.* //' |
+  grep -E '^sf::[A-Za-z_]' | grep -v -e '::detail::' -e '::$' | sort -u)
+[ -n "$functions" ] || { echo "check_entry_point_cases.sh: no sf:: functions found in '$library'" >&2; exit 2; }
+
+if [ $# -gt 0 ]; then
+  pattern=""
+  for ns in "$@"; do
+    case "$ns" in
+      core) re='^sf::[A-Za-z_0-9]+(::[A-Za-z_0-9~]+)?$' ;;  # sf::fn, sf::Class::fn
+      *) re="^sf::$ns::" ;;
+    esac
+    pattern="${pattern:+$pattern|}$re"
+  done
+  functions=$(grep -E "$pattern" <<<"$functions" || true)
+  # A sub-namespace function is not core even when it has the core shape.
+  if [[ " $* " == *" core "* ]]; then
+    others=$(printf '%s\n' features nn rl quant | grep -v -x -F -f <(printf '%s\n' "$@") | paste -sd'|' -)
+    [ -z "$others" ] || functions=$(grep -v -E "^sf::($others)::" <<<"$functions" || true)
+  fi
+fi
+
+missing=0
+checked=0
+while IFS= read -r fn; do
+  [ -n "$fn" ] || continue
+  checked=$((checked + 1))
+  if ! grep -q -F "\"$fn\"" "$source"; then
+    echo "NO CASE: $fn is defined in $(basename "$library") but named in neither kCases nor kCannotFail of $source"
+    missing=$((missing + 1))
+  fi
+done <<<"$functions"
+echo "check_entry_point_cases.sh: $checked functions checked, $missing without a case"
+[ "$missing" -eq 0 ]
