@@ -86,6 +86,13 @@ add_test(NAME app.features.k_above_rank_fails
          COMMAND slowfeat features fit --method sfa --input ${FEATURES_DATA}/x.npy
                  --lengths ${FEATURES_DATA}/lengths.npy -k 24 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli_bad)
 set_tests_properties(app.features.k_above_rank_fails PROPERTIES WILL_FAIL TRUE)
+# Bytes past the declared end of a projection blob or an .npy file are refused, naming the file.
+add_test(NAME app.features.trailing_bytes_refused
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/features/trailing_bytes_cli.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_BINARY_DIR}/features_cli/projection.sfb ${FEATURES_DATA}/x.npy
+                 ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/frames.npy
+                 ${CMAKE_CURRENT_BINARY_DIR}/features_trailing)
+set_tests_properties(app.features.trailing_bytes_refused PROPERTIES FIXTURES_REQUIRED features_cli)
 # The Q-network and the DQN learner (docs/network.md).
 slowfeat_test(nn_test
   SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp

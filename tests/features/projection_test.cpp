@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "slowfeat/features/projection.h"
+#include "slowfeat/core/crc32.h"
 #include "slowfeat/core/rng.h"
 #include "test_util.h"
 
@@ -59,6 +60,31 @@ TEST(Projection, BlobRoundTripAndDamage) {
             StatusCode::kWrongKind);
   std::vector<uint8_t> small(blob.size() - 16);
   EXPECT_FALSE(save_projection(a.proj, Span<uint8_t>(small.data(), small.size())).is_ok());
+}
+
+TEST(Projection, MetaDimensionsMustMatchTheRecords) {
+  // Callers allocate D x k floats from peek_projection(): a meta record announcing dimensions
+  // the data records do not have (CRC recomputed, so the blob itself is valid) is refused
+  // before anyone allocates for it. And bytes after the blob are refused too.
+  Owned a = random_projection(40, 7, 1u);
+  std::vector<uint8_t> blob(projection_blob_bytes(40, 7));
+  ASSERT_TRUE(save_projection(a.proj, Span<uint8_t>(blob.data(), blob.size())).is_ok());
+  const size_t meta_data = kBlobHeaderBytes + kBlobRecordHeaderBytes;  // meta is the first record
+  const uint32_t huge[2] = {0xFFFFFFF0u, 0x7FFFFFF0u};
+  std::memcpy(blob.data() + meta_data + 4, huge, sizeof(huge));
+  const uint32_t crc = crc32(blob.data(), blob.size() - 4);
+  std::memcpy(blob.data() + blob.size() - 4, &crc, 4);
+  const auto reader = BlobReader::open(Span<const uint8_t>(blob.data(), blob.size()), kProjectionBlobKind);
+  ASSERT_TRUE(reader.is_ok()) << reader.status().message();
+  uint32_t d = 0, k = 0;
+  ProjectionMethod m = ProjectionMethod::kPca;
+  EXPECT_EQ(peek_projection(reader.value(), &d, &k, &m).code(), StatusCode::kCorrupt);
+  EXPECT_EQ(d, 0u);
+
+  std::vector<uint8_t> longer(projection_blob_bytes(40, 7) + 3);
+  ASSERT_TRUE(save_projection(a.proj, Span<uint8_t>(longer.data(), longer.size())).is_ok());
+  EXPECT_EQ(BlobReader::open(Span<const uint8_t>(longer.data(), longer.size()), kProjectionBlobKind).status().code(),
+            StatusCode::kCorrupt);
 }
 
 TEST(Projection, FloatApplyIsCentredMatrixProduct) {

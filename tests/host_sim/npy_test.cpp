@@ -75,6 +75,59 @@ TEST(Npy, BadFilesAreRejectedNamingTheFile) {
   EXPECT_THROW(sf::host::read_npy(f), std::runtime_error);
 }
 
+// The message of the error `read` throws, or "" if it accepted the file.
+template <typename F>
+std::string rejection(F read) {
+  try {
+    read();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Npy, BytesAfterTheDataAreRejectedNamingTheFile) {
+  const float values[6] = {1, 2, 3, 4, 5, 6};
+  const std::string p = temp_path("long.npy");
+  sf::host::write_npy<float>(p, {2, 3}, values);
+  std::vector<uint8_t> bytes = sf::host::read_file(p);
+  ASSERT_NO_THROW(sf::host::parse_npy(bytes, p));
+  bytes.push_back(0);
+  sf::host::write_file_atomic(p, bytes.data(), bytes.size());
+  const std::string why = rejection([&] { sf::host::read_npy(p); });
+  EXPECT_NE(why.find(p), std::string::npos) << why;
+  EXPECT_NE(why.find("1 bytes after the end of the data"), std::string::npos) << why;
+}
+
+// A v1.0 file with `header` (padded as numpy pads it) and `data_bytes` zero bytes.
+std::vector<uint8_t> npy_with_header(std::string header, size_t data_bytes) {
+  header.append((64 - (10 + header.size() + 1) % 64) % 64, ' ');
+  header += '\n';
+  std::string file = std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(header.size() & 0xFF) +
+                     static_cast<char>(header.size() >> 8) + header + std::string(data_bytes, '\0');
+  return std::vector<uint8_t>(file.begin(), file.end());
+}
+
+TEST(Npy, ShapesThatOverflowOrAreNotTuplesAreRejected) {
+  // 2^62 x 4 float32 = 2^66 bytes wraps to 0 in 64 bits: must not read as an empty array.
+  const std::string wraps = rejection([] {
+    sf::host::parse_npy(npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (4611686018427387904, 4), }", 0),
+                        "wraps.npy");
+  });
+  EXPECT_NE(wraps.find("too large"), std::string::npos) << wraps;
+  // std::stoull reads "-1" as 2^64 - 1; a sign is malformed.
+  const std::string negative = rejection([] {
+    sf::host::parse_npy(npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (-1, 0), }", 0), "neg.npy");
+  });
+  EXPECT_NE(negative.find("malformed shape"), std::string::npos) << negative;
+  const std::string scalar_text = rejection([] {
+    sf::host::parse_npy(npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': 3, }", 12), "int.npy");
+  });
+  EXPECT_NE(scalar_text.find("not a tuple"), std::string::npos) << scalar_text;
+  EXPECT_NO_THROW(sf::host::parse_npy(
+      npy_with_header("{'descr': '<f4', 'fortran_order': False, 'shape': (0, 4611686018427387904), }", 0), "empty.npy"));
+}
+
 TEST(Files, AtomicWriteLeavesNoTemporary) {
   const std::string p = temp_path("atomic.txt");
   sf::host::write_text_atomic(p, "hello");

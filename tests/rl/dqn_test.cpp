@@ -299,6 +299,9 @@ TEST(Dqn, LoadRejectsBadCheckpoints) {
   bad[bad.size() / 2] ^= 0x40;
   EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(bad.data(), bad.size())).code(), sf::StatusCode::kCorrupt);
   EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size() - 9)).code(), sf::StatusCode::kTruncated);
+  std::vector<uint8_t> longer = blob;
+  longer.push_back(0);  // a resume state with a byte appended
+  EXPECT_EQ(a.agent.load(sf::Span<const uint8_t>(longer.data(), longer.size())).code(), sf::StatusCode::kCorrupt);
   Learner other(sf::nn::with_extra(sf::nn::kCompactCnn, 3), c, 1);
   EXPECT_EQ(other.agent.load(sf::Span<const uint8_t>(blob.data(), blob.size())).code(),
             sf::StatusCode::kShapeMismatch);

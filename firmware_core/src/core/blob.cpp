@@ -145,6 +145,9 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
   if (total < kBlobHeaderBytes + kBlobTrailerBytes)
     return Status(StatusCode::kCorrupt, "blob: total size field is too small");
   if (total > size) return Status(StatusCode::kTruncated, "blob: data ends before the announced size");
+  // A blob is a whole file or message: bytes past its announced end mean a damaged or
+  // concatenated file, not padding to ignore (the CRC does not cover them).
+  if (total < size) return Status(StatusCode::kCorrupt, "blob: bytes after the announced end (trailing data)");
   if (get_u32(b + total - kBlobTrailerBytes) != crc32(b, total - kBlobTrailerBytes))
     return Status(StatusCode::kCorrupt, "blob: CRC-32 mismatch (file damaged)");
   if (field_length(b + 8, kKindField) > kBlobMaxKindLength)
@@ -169,9 +172,15 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
     if (t.shape.rank > Shape::kMaxRank) return Status(StatusCode::kCorrupt, "blob: record rank above 4");
     for (int d = t.shape.rank; d < Shape::kMaxRank; ++d)
       if (t.shape.dims[d] != 1) return Status(StatusCode::kCorrupt, "blob: unused dimension is not 1");
-    // 64-bit product: four u32 dims cannot overflow it unless huge, which the size check catches.
-    const unsigned long long elems = static_cast<unsigned long long>(t.shape.dims[0]) * t.shape.dims[1] *
-                                     t.shape.dims[2] * t.shape.dims[3];
+    // The element count, with every partial product kept below 2^32: four u32 dims can
+    // overflow even 64 bits (65536^4 wraps to 0), and a wrapped count would let a record with
+    // no data announce a huge shape. A zero dimension makes an empty tensor whatever the rest.
+    bool empty = false;
+    for (int d = 0; d < Shape::kMaxRank; ++d) empty = empty || t.shape.dims[d] == 0;
+    uint64_t elems = empty ? 0 : 1;
+    for (int d = 0; d < Shape::kMaxRank && !empty; ++d)
+      if ((elems *= t.shape.dims[d]) > 0xFFFFFFFFull)
+        return Status(StatusCode::kCorrupt, "blob: record shape larger than 4 GiB");
     if (elems * elem != t.data_bytes) return Status(StatusCode::kCorrupt, "blob: record size disagrees with its shape");
     if (blob_pad16(t.data_bytes) > end - offset - kBlobRecordHeaderBytes)
       return Status(StatusCode::kCorrupt, "blob: record data runs past the end");

@@ -79,6 +79,18 @@ Status peek_projection(const BlobReader& reader, uint32_t* input_dim, uint32_t* 
   if (meta[0] < 1 || meta[0] > 3) return Status(StatusCode::kCorrupt, "projection: unknown method");
   if (meta[1] == 0 || meta[2] == 0 || meta[2] > meta[1])
     return Status(StatusCode::kCorrupt, "projection: bad dimensions in meta");
+  // Callers size their storage from D and k before load_projection(): the records must back
+  // them, or a damaged meta (CRC fixed up) would have them allocate for dimensions the blob
+  // does not hold (up to 2^64 floats).
+  const char* const names[3] = {"mean", "matrix", "values"};
+  const Shape shapes[3] = {Shape(meta[1]), Shape(meta[2], meta[1]), Shape(meta[2])};
+  const DType dtypes[3] = {DType::kF32, DType::kF32, DType::kF64};
+  for (int i = 0; i < 3; ++i) {
+    const Result<BlobTensor> t = reader.find(names[i]);
+    SF_RETURN_IF_ERROR(t.status());
+    if (t.value().dtype != dtypes[i] || t.value().shape != shapes[i])
+      return Status(StatusCode::kCorrupt, "projection: a record disagrees with the dimensions in meta");
+  }
   *method = static_cast<ProjectionMethod>(meta[0]);
   *input_dim = meta[1];
   *output_dim = meta[2];

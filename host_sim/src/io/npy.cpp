@@ -108,6 +108,10 @@ std::vector<double> NpyArray::to_double(const std::string& what) const {
 
 NpyArray read_npy(const std::string& path) {
   const std::vector<uint8_t> file = read_file(path);
+  return parse_npy(file, path);
+}
+
+NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& path) {
   if (file.size() < 10 || std::memcmp(file.data(), "\x93NUMPY", 6) != 0) fail(path, "no NUMPY magic");
   const int major = file[6];
   size_t header_len, header_start;
@@ -135,10 +139,13 @@ NpyArray read_npy(const std::string& path) {
   if (dict_value(header, "fortran_order", path).find("False") == std::string::npos)
     fail(path, "Fortran-order arrays are not supported (save with np.ascontiguousarray)");
   const std::string shape = dict_value(header, "shape", path);
+  if (shape.empty() || shape[0] != '(') fail(path, "shape " + shape + " is not a tuple");
   size_t i = 1;
   while (i < shape.size()) {
     while (i < shape.size() && (shape[i] == ' ' || shape[i] == ',')) ++i;
     if (i >= shape.size() || shape[i] == ')') break;
+    // Digits only: std::stoull would also take a sign ("-1" reads as 2^64 - 1).
+    if (shape[i] < '0' || shape[i] > '9') fail(path, "malformed shape " + shape);
     size_t used = 0;
     unsigned long long d;
     try {
@@ -149,11 +156,18 @@ NpyArray read_npy(const std::string& path) {
     a.shape.push_back(static_cast<size_t>(d));
     i += used;
   }
-  const size_t data_bytes = a.size() * a.item_bytes();
+  // The byte count, refusing shapes whose product overflows: a wrapped count would pass the
+  // size check below while size() announces more elements than the data holds.
+  size_t data_bytes = a.item_bytes();
+  for (size_t d : a.shape)
+    if (__builtin_mul_overflow(data_bytes, d, &data_bytes)) fail(path, "shape " + shape + " is too large");
   const size_t data_start = header_start + header_len;
   if (file.size() - data_start < data_bytes)
     fail(path, "data is truncated (" + std::to_string(file.size() - data_start) + " of " +
                    std::to_string(data_bytes) + " bytes)");
+  if (file.size() - data_start > data_bytes)
+    fail(path, std::to_string(file.size() - data_start - data_bytes) + " bytes after the end of the data (shape " +
+                   shape + " holds " + std::to_string(data_bytes) + " bytes)");
   a.bytes.assign(file.begin() + static_cast<std::ptrdiff_t>(data_start),
                  file.begin() + static_cast<std::ptrdiff_t>(data_start + data_bytes));
   return a;

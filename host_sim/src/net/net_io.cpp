@@ -99,8 +99,11 @@ void write_cnn_model(const std::string& path, const CnnModel& m) {
 
 CnnModel read_cnn_model(const std::string& path) {
   const std::vector<uint8_t> bytes = read_file(path);
-  const Span<const uint8_t> span(bytes.data(), bytes.size());
-  Result<BlobReader> r = BlobReader::open(span, nullptr);
+  return cnn_model_from_blob(bytes.data(), bytes.size(), path);
+}
+
+CnnModel cnn_model_from_blob(const uint8_t* data, size_t size, const std::string& path) {
+  Result<BlobReader> r = BlobReader::open(Span<const uint8_t>(data, size), nullptr);
   if (!r.is_ok())
     throw std::runtime_error("'" + path + "' is not a valid slowfeat blob: " + status_code_name(r.status().code()) +
                              ": " + r.status().message());
@@ -115,9 +118,27 @@ CnnModel read_cnn_model(const std::string& path) {
   m.shape = nn::CnnShape{sh[0], sh[1], sh[2], sh[3], sh[4], sh[5], sh[6], sh[7]};
   if (m.shape.in_size == 0 || m.shape.in_size % 8 != 0 || m.shape.actions == 0)
     throw std::runtime_error("'" + path + "': implausible network shape in the shape record");
-  m.params.assign(m.shape.param_floats(), 0.0f);
+  // Every record the shape calls for must be in the blob with exactly its shape before the
+  // parameter block is allocated: its size comes from the shape record alone, and a damaged
+  // one (CRC fixed up) could otherwise ask for terabytes. The records' own sizes are bounded
+  // by the file.
+  auto expect = [&](const char* name, const Shape& want, const std::string& what) {
+    const Result<BlobTensor> t = b.find(name);
+    if (!t.is_ok()) throw std::runtime_error("'" + path + "': " + what + ": " + t.status().message());
+    if (t.value().dtype != DType::kF32 || t.value().shape != want)
+      throw std::runtime_error("'" + path + "': " + what + ": blob: tensor has another dtype or shape than the shape record says");
+  };
+  const size_t floats = m.shape.param_floats();
   if (learner) {
-    const Status s = b.read("online", DType::kF32, Shape(static_cast<uint32_t>(m.shape.param_floats())), m.params.data());
+    if (floats > 0xFFFFFFFFu) throw std::runtime_error("'" + path + "': implausible network shape in the shape record");
+    expect("online", Shape(static_cast<uint32_t>(floats)), "online network");
+  } else {
+    for (int i = 0; i < nn::CnnShape::kTensors; ++i)
+      expect(nn::cnn_tensor_name(i), m.shape.tensor_shape(i), std::string("tensor ") + nn::cnn_tensor_name(i));
+  }
+  m.params.assign(floats, 0.0f);
+  if (learner) {
+    const Status s = b.read("online", DType::kF32, Shape(static_cast<uint32_t>(floats)), m.params.data());
     if (!s.is_ok()) throw std::runtime_error("'" + path + "': online network: " + s.message());
     return m;
   }

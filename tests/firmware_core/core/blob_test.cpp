@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
 #include <vector>
 
+#include "slowfeat/core/crc32.h"
 #include "slowfeat/core/rng.h"
 
 namespace {
@@ -59,6 +61,40 @@ TEST(Blob, EveryBitFlipIsRejected) {
     }
   }
   EXPECT_TRUE(sf::BlobReader::open(sf::Span<const uint8_t>(blob.data(), blob.size()), nullptr).is_ok());
+}
+
+TEST(Blob, BytesAfterTheAnnouncedEndAreRejected) {
+  // A valid blob followed by junk (a concatenated or damaged file): the CRC does not cover the
+  // extra bytes, so only the size check can refuse them.
+  std::vector<uint8_t> blob = make_blob();
+  for (size_t extra : {1u, 4u, 16u, 1000u}) {
+    std::vector<uint8_t> longer = blob;
+    longer.resize(blob.size() + extra, 0x5A);
+    const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(longer.data(), longer.size()), nullptr);
+    ASSERT_FALSE(r.is_ok()) << "accepted " << extra << " trailing bytes";
+    EXPECT_EQ(r.status().code(), sf::StatusCode::kCorrupt);
+    EXPECT_NE(std::string(r.status().message()).find("after the announced end"), std::string::npos)
+        << r.status().message();
+  }
+}
+
+TEST(Blob, AShapeWhoseElementCountWrapsIsRejected) {
+  // 65536^4 = 2^64 wraps a 64-bit product to 0: an empty record must not announce that shape.
+  std::vector<uint8_t> buf(256);
+  sf::BlobWriter writer(sf::Span<uint8_t>(buf.data(), buf.size()), "model");
+  ASSERT_TRUE(writer.add("empty", sf::DType::kF32, sf::Shape(0, 1, 1, 1), nullptr).is_ok());
+  const sf::Result<size_t> n = writer.finish();
+  ASSERT_TRUE(n.is_ok());
+  buf.resize(n.value());
+  for (int d = 0; d < 4; ++d) {
+    const uint32_t dim = 65536;
+    std::memcpy(buf.data() + sf::kBlobHeaderBytes + 44 + 4 * d, &dim, 4);
+  }
+  const uint32_t crc = sf::crc32(buf.data(), buf.size() - 4);
+  std::memcpy(buf.data() + buf.size() - 4, &crc, 4);
+  const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(buf.data(), buf.size()), nullptr);
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_EQ(r.status().code(), sf::StatusCode::kCorrupt);
 }
 
 TEST(Blob, RandomBytesNeverCrashTheReader) {

@@ -5,6 +5,8 @@
 // errors are std::runtime_error naming the file and the problem.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,8 @@ void export_cnn_npy(const std::string& dir, const CnnModel& model);
 // ("dqn-learner") and returns its online network.
 void write_cnn_model(const std::string& path, const CnnModel& model);
 CnnModel read_cnn_model(const std::string& path);
+// The same from bytes in memory (`path` names them in errors).
+CnnModel cnn_model_from_blob(const uint8_t* data, size_t size, const std::string& path);
 // Either form: a directory holding 0.weight.npy is read as .npy tensors, anything else as a
 // model blob or learner checkpoint.
 CnnModel load_cnn_weights(const std::string& path);

@@ -29,7 +29,11 @@ struct NpyArray {
   std::vector<double> to_double(const std::string& what) const;
 };
 
+// Both refuse anything but one whole array: a bad magic or header, an unsupported dtype or
+// Fortran order, a shape too large, data cut short or bytes after the data.
 NpyArray read_npy(const std::string& path);
+// The same from bytes in memory; `path` names them in errors.
+NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& path);
 
 // Writes atomically (temporary file + rename): a failed write leaves no half-written file.
 void write_npy(const std::string& path, const std::string& descr, const std::vector<size_t>& shape,
