@@ -48,6 +48,12 @@ TEST(Settings, ErrorsNameTheSourceAndTheKey) {
   EXPECT_NE(error_of([&] { s.apply(nlohmann::json{{"dqn", {{"batch", -3}}}}, "f.json"); }).find("f.json: dqn.batch"),
             std::string::npos);
   EXPECT_NE(error_of([&] { s.apply_assignment("episodes", "--set"); }).find("not key=value"), std::string::npos);
+  // A bare word that is not UTF-8 (found by fuzz_settings): a clear error, not nlohmann's
+  // type_error from dumping it, and nothing stored that run.json could not be written with.
+  EXPECT_NE(error_of([&] { s.apply_assignment("dqn.batch=3\"\x9d", "--set"); }).find("--set: the value of dqn.batch is not valid UTF-8"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { s.apply_assignment("transfer.source=\xff", "--set"); }).find("not valid UTF-8"), std::string::npos);
+  EXPECT_TRUE(c.transfer.source.empty());
   // A good override lands in the struct.
   s.apply_assignment("dqn.double_dqn=false", "--set");
   s.apply_assignment("task=secondary", "--set");

@@ -97,6 +97,9 @@ Status BlobWriter::add(const char* name, DType dtype, const Shape& shape, const 
   } else if (data == nullptr && shape.size() != 0) {
     err = Status(StatusCode::kInvalidArgument, "blob: null data");
   }
+  for (size_t o = kBlobHeaderBytes; err.is_ok() && o < used_; o += blob_record_bytes(get_u32(out_.data() + o + kNameField + 20)))
+    if (std::strncmp(reinterpret_cast<const char*>(out_.data() + o), name, kNameField) == 0)
+      err = Status(StatusCode::kInvalidArgument, "blob: a tensor of that name is already in the blob");
   if (err.is_ok()) {
     const size_t data_bytes = shape.size() * elem;
     const size_t need = blob_record_bytes(data_bytes);
@@ -184,6 +187,11 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
     if (elems * elem != t.data_bytes) return Status(StatusCode::kCorrupt, "blob: record size disagrees with its shape");
     if (blob_pad16(t.data_bytes) > end - offset - kBlobRecordHeaderBytes)
       return Status(StatusCode::kCorrupt, "blob: record data runs past the end");
+    // Names are the keys of find(): a second record of the same name would be unreachable,
+    // and which one a reader gets would depend on the order.
+    for (size_t o = kBlobHeaderBytes; o < offset; o += blob_record_bytes(get_u32(b + o + kNameField + 20)))
+      if (std::strncmp(reinterpret_cast<const char*>(b + o), t.name, kNameField) == 0)
+        return Status(StatusCode::kCorrupt, "blob: two records have the same name");
     offset += blob_record_bytes(t.data_bytes);
   }
   if (offset != end) return Status(StatusCode::kCorrupt, "blob: bytes left after the last record");

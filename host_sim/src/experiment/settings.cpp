@@ -135,7 +135,17 @@ void Settings::apply_assignment(const std::string& assignment, const std::string
     throw std::invalid_argument(what + ": '" + assignment + "' is not key=value");
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;  // a bare word: a string setting
+  if (value.is_discarded()) {
+    // A bare word: a string setting. JSON text must be UTF-8 (the parser checks files; this
+    // checks the command line), or every later dump of the settings, from an error message
+    // to run.json, would throw nlohmann's type_error instead of reporting the value.
+    value = text;
+    try {
+      (void)value.dump();
+    } catch (const nlohmann::json::type_error&) {
+      throw std::invalid_argument(what + ": the value of " + key + " is not valid UTF-8 text");
+    }
+  }
   set_one(key, value, what);
 }
 

@@ -97,6 +97,26 @@ TEST(Blob, AShapeWhoseElementCountWrapsIsRejected) {
   EXPECT_EQ(r.status().code(), sf::StatusCode::kCorrupt);
 }
 
+TEST(Blob, TwoRecordsOfOneNameAreRejected) {
+  std::vector<uint8_t> buf(512);
+  const float a[2] = {1, 2}, b[3] = {3, 4, 5};
+  sf::BlobWriter writer(sf::Span<uint8_t>(buf.data(), buf.size()), "model");
+  ASSERT_TRUE(writer.add("w", sf::Span<const float>(a)).is_ok());
+  EXPECT_EQ(writer.add("w", sf::Span<const float>(b)).code(), sf::StatusCode::kInvalidArgument);
+  sf::BlobWriter second(sf::Span<uint8_t>(buf.data(), buf.size()), "model");
+  ASSERT_TRUE(second.add("w", sf::Span<const float>(a)).is_ok());
+  ASSERT_TRUE(second.add("v", sf::Span<const float>(b)).is_ok());
+  const sf::Result<size_t> n = second.finish();
+  ASSERT_TRUE(n.is_ok());
+  // Rename "v" to "w" (the second record starts after the first's 64 + 16 bytes), fix the CRC.
+  buf[sf::kBlobHeaderBytes + sf::blob_record_bytes(sizeof(a))] = 'w';
+  const uint32_t crc = sf::crc32(buf.data(), n.value() - 4);
+  std::memcpy(buf.data() + n.value() - 4, &crc, 4);
+  const auto r = sf::BlobReader::open(sf::Span<const uint8_t>(buf.data(), n.value()), nullptr);
+  ASSERT_FALSE(r.is_ok());
+  EXPECT_EQ(r.status().code(), sf::StatusCode::kCorrupt);
+}
+
 TEST(Blob, RandomBytesNeverCrashTheReader) {
   sf::Pcg32 rng(11u);
   std::vector<uint8_t> junk(512);
