@@ -147,3 +147,6 @@ add_test(NAME app.run_pipeline_end_to_end
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/pipeline_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_pipeline)
 set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)
+
+# Fuzz targets of the readers of our formats (docs/fuzzing.md).
+add_subdirectory(fuzz)

@@ -16,6 +16,7 @@ packages=(
   qemu-system-arm
   python3 python3-numpy python3-matplotlib
   python3-dev pybind11-dev python3-pybind11
+  clang-14 libclang-rt-14-dev
 )
 peer_packages=(python3-torch python3-mdp python3-sklearn python3-threadpoolctl libopenblas0-pthread)
 

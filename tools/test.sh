@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# The test command: sets up if needed, builds every preset (host, host-asan, cortex-m7) and
-# runs all their tests (the cortex-m7 ones on the emulated board under QEMU).
+# The test command: sets up if needed, builds every preset (host, host-asan, cortex-m7,
+# host-fuzz) and runs all their tests (the cortex-m7 ones on the emulated board under QEMU;
+# host-fuzz builds only the fuzz targets and runs each for 25 s, docs/fuzzing.md).
 #
 #   tools/test.sh              everything
-#   tools/test.sh host         one preset (host | host-asan | cortex-m7)
+#   tools/test.sh host         one preset (host | host-asan | cortex-m7 | host-fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 tools/setup.sh
 presets=("$@")
-[ ${#presets[@]} -gt 0 ] || presets=(host host-asan cortex-m7)
+[ ${#presets[@]} -gt 0 ] || presets=(host host-asan cortex-m7 host-fuzz)
 jobs=$(nproc)
 for preset in "${presets[@]}"; do
   echo "== $preset: configure and build =="
