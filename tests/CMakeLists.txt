@@ -148,5 +148,14 @@ add_test(NAME app.run_pipeline_end_to_end
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_pipeline)
 set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)
 
+# The threaded code on its own, also run under ThreadSanitizer (preset host-tsan, with
+# Dqn.TwoTasks*): the thread pool of a training step and the job runner of `slowfeat run`
+# (compiled from its sources so that host-tsan builds no more than these tests need).
+slowfeat_test(thread_pool_test SOURCES host_sim/thread_pool_test.cpp LIBS host_net)
+slowfeat_test(job_runner_test
+  SOURCES experiment/job_runner_test.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_runner.cpp
+          ${PROJECT_SOURCE_DIR}/host_sim/src/io/progress.cpp
+  LIBS host_io firmware_core nlohmann_json::nlohmann_json)
+
 # Fuzz targets of the readers of our formats (docs/fuzzing.md).
 add_subdirectory(fuzz)
