@@ -111,6 +111,13 @@ TEST(Profile, QuickAndPaperAreValidAndRefuseNonsense) {
     EXPECT_EQ(to_json(profile_from_json(j, name)), j);
   }
   EXPECT_THROW(named_profile("fast"), std::invalid_argument);
+  // An unknown profile name in a run.json is reported with the file (found by fuzz_settings).
+  try {
+    profile_from_json(nlohmann::json{{"profile", "quibk"}}, "/root/run.json");
+    ADD_FAILURE() << "accepted an unknown profile";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/root/run.json: profile: unknown profile 'quibk'"), std::string::npos) << e.what();
+  }
   ExperimentProfile p = named_profile("quick");
   p.modes = "none,magic";
   EXPECT_THROW(validate(p, "x"), std::invalid_argument);

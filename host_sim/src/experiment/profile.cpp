@@ -111,7 +111,12 @@ nlohmann::json to_json(const ExperimentProfile& p) {
 ExperimentProfile profile_from_json(const nlohmann::json& value, const std::string& what) {
   if (!value.is_object() || !value.contains("profile") || !value["profile"].is_string())
     throw std::invalid_argument(what + ": needs \"profile\": \"quick\" or \"paper\"");
-  ExperimentProfile p = named_profile(value["profile"].get<std::string>());
+  ExperimentProfile p;
+  try {
+    p = named_profile(value["profile"].get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what + ": " + e.what());  // name the file it came from
+  }
   settings_of(p).apply(value, what);
   validate(p, what);
   return p;
