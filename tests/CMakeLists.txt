@@ -92,6 +92,13 @@ add_test(NAME app.features.k_above_rank_fails
          COMMAND slowfeat features fit --method sfa --input ${FEATURES_DATA}/x.npy
                  --lengths ${FEATURES_DATA}/lengths.npy -k 24 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli_bad)
 set_tests_properties(app.features.k_above_rank_fails PROPERTIES WILL_FAIL TRUE)
+# Bytes past the declared end of a projection blob or an .npy file are refused, naming the file.
+add_test(NAME app.features.trailing_bytes_refused
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/features/trailing_bytes_cli.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_BINARY_DIR}/features_cli/projection.sfb ${FEATURES_DATA}/x.npy
+                 ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/frames.npy
+                 ${CMAKE_CURRENT_BINARY_DIR}/features_trailing)
+set_tests_properties(app.features.trailing_bytes_refused PROPERTIES FIXTURES_REQUIRED features_cli)
 # The Q-network and the DQN learner (docs/network.md).
 slowfeat_test(nn_test
   SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp
@@ -173,3 +180,15 @@ add_test(NAME app.resource_faults
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/resource_faults_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_BINARY_DIR}/app_resource_faults)
 set_tests_properties(app.numeric_fault_stops_job app.resource_faults PROPERTIES TIMEOUT 900)
+
+# The threaded code on its own, also run under ThreadSanitizer (preset host-tsan, with
+# Dqn.TwoTasks*): the thread pool of a training step and the job runner of `slowfeat run`
+# (compiled from its sources so that host-tsan builds no more than these tests need).
+slowfeat_test(thread_pool_test SOURCES host_sim/thread_pool_test.cpp LIBS host_net)
+slowfeat_test(job_runner_test
+  SOURCES experiment/job_runner_test.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_runner.cpp
+          ${PROJECT_SOURCE_DIR}/host_sim/src/io/progress.cpp
+  LIBS host_io firmware_core nlohmann_json::nlohmann_json)
+
+# Fuzz targets of the readers of our formats (docs/fuzzing.md).
+add_subdirectory(fuzz)

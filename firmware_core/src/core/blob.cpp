@@ -97,6 +97,9 @@ Status BlobWriter::add(const char* name, DType dtype, const Shape& shape, const 
   } else if (data == nullptr && shape.size() != 0) {
     err = Status(StatusCode::kInvalidArgument, "blob: null data");
   }
+  for (size_t o = kBlobHeaderBytes; err.is_ok() && o < used_; o += blob_record_bytes(get_u32(out_.data() + o + kNameField + 20)))
+    if (std::strncmp(reinterpret_cast<const char*>(out_.data() + o), name, kNameField) == 0)
+      err = Status(StatusCode::kInvalidArgument, "blob: a tensor of that name is already in the blob");
   if (err.is_ok()) {
     const size_t data_bytes = shape.size() * elem;
     const size_t need = blob_record_bytes(data_bytes);
@@ -145,6 +148,9 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
   if (total < kBlobHeaderBytes + kBlobTrailerBytes)
     return Status(StatusCode::kCorrupt, "blob: total size field is too small");
   if (total > size) return Status(StatusCode::kTruncated, "blob: data ends before the announced size");
+  // A blob is a whole file or message: bytes past its announced end mean a damaged or
+  // concatenated file, not padding to ignore (the CRC does not cover them).
+  if (total < size) return Status(StatusCode::kCorrupt, "blob: bytes after the announced end (trailing data)");
   if (get_u32(b + total - kBlobTrailerBytes) != crc32(b, total - kBlobTrailerBytes))
     return Status(StatusCode::kCorrupt, "blob: CRC-32 mismatch (file damaged)");
   if (field_length(b + 8, kKindField) > kBlobMaxKindLength)
@@ -169,12 +175,23 @@ Result<BlobReader> BlobReader::open(Span<const uint8_t> bytes, const char* expec
     if (t.shape.rank > Shape::kMaxRank) return Status(StatusCode::kCorrupt, "blob: record rank above 4");
     for (int d = t.shape.rank; d < Shape::kMaxRank; ++d)
       if (t.shape.dims[d] != 1) return Status(StatusCode::kCorrupt, "blob: unused dimension is not 1");
-    // 64-bit product: four u32 dims cannot overflow it unless huge, which the size check catches.
-    const unsigned long long elems = static_cast<unsigned long long>(t.shape.dims[0]) * t.shape.dims[1] *
-                                     t.shape.dims[2] * t.shape.dims[3];
+    // The element count, with every partial product kept below 2^32: four u32 dims can
+    // overflow even 64 bits (65536^4 wraps to 0), and a wrapped count would let a record with
+    // no data announce a huge shape. A zero dimension makes an empty tensor whatever the rest.
+    bool empty = false;
+    for (int d = 0; d < Shape::kMaxRank; ++d) empty = empty || t.shape.dims[d] == 0;
+    uint64_t elems = empty ? 0 : 1;
+    for (int d = 0; d < Shape::kMaxRank && !empty; ++d)
+      if ((elems *= t.shape.dims[d]) > 0xFFFFFFFFull)
+        return Status(StatusCode::kCorrupt, "blob: record shape larger than 4 GiB");
     if (elems * elem != t.data_bytes) return Status(StatusCode::kCorrupt, "blob: record size disagrees with its shape");
     if (blob_pad16(t.data_bytes) > end - offset - kBlobRecordHeaderBytes)
       return Status(StatusCode::kCorrupt, "blob: record data runs past the end");
+    // Names are the keys of find(): a second record of the same name would be unreachable,
+    // and which one a reader gets would depend on the order.
+    for (size_t o = kBlobHeaderBytes; o < offset; o += blob_record_bytes(get_u32(b + o + kNameField + 20)))
+      if (std::strncmp(reinterpret_cast<const char*>(b + o), t.name, kNameField) == 0)
+        return Status(StatusCode::kCorrupt, "blob: two records have the same name");
     offset += blob_record_bytes(t.data_bytes);
   }
   if (offset != end) return Status(StatusCode::kCorrupt, "blob: bytes left after the last record");
