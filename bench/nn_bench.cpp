@@ -1,6 +1,6 @@
 // Google Benchmark of the Q-network (paper configuration): batch-1 forward (acting latency),
 // batch-32 forward, and one batch-32 DQN train step (sampling, target forward, online
-// forward + backward, clipping, Adam) with 1 and 2 tasks. tools/bench/compare_torch.py runs
+// forward + backward, clipping, Adam) with 1 and 2 tasks, in fp32 and bf16 precision. tools/bench/compare_torch.py runs
 // this next to PyTorch and prints ratios. Counters: GFLOP/s of the multiply-adds (2 FLOP per
 // MAC; memory-bound parts such as Adam count nothing).
 #include <benchmark/benchmark.h>
@@ -11,6 +11,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/host/thread_pool.h"
 #include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/optim.h"
 #include "slowfeat/rl/dqn.h"
 
 namespace {
@@ -55,19 +56,24 @@ void BM_Forward(benchmark::State& state) {
 }
 BENCHMARK(BM_Forward)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_TrainStep(benchmark::State& state) {
+void train_step(benchmark::State& state, sf::nn::Precision precision) {
   sf::enable_flush_to_zero();
   const uint32_t tasks = static_cast<uint32_t>(state.range(0));
   sf::rl::DqnConfig c;
   c.replay_capacity = 512;
   c.tasks = tasks;
+  c.precision = precision;
   c.learning_starts = 1u << 30;  // observe() only fills the buffer; the loop calls train_step()
   sf::host::ThreadPool pool(tasks);
   std::vector<uint8_t> mem(sf::rl::DqnAgent::arena_bytes(kShape, c) + 64);
   sf::Arena arena(mem.data(), mem.size());
   sf::rl::DqnAgent agent;
   sf::Pcg32 init(1), rng(2);
-  if (!agent.init(kShape, c, arena, init, rng, &pool).is_ok()) state.SkipWithError("agent init");
+  const sf::Status st = agent.init(kShape, c, arena, init, rng, &pool);
+  if (!st.is_ok()) {
+    state.SkipWithError(st.message());
+    return;
+  }
   const std::vector<uint8_t> frames = random_frames(64, 3);
   agent.begin_episode(frames.data(), nullptr);
   for (uint32_t i = 1; i < 400; ++i)
@@ -77,7 +83,69 @@ void BM_TrainStep(benchmark::State& state) {
   const double flops = 2 * forward_flops(kShape, c.batch) + backward_flops(kShape, c.batch);
   state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
+void BM_TrainStep(benchmark::State& state) { train_step(state, sf::nn::Precision::kF32); }
 BENCHMARK(BM_TrainStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The same step with DqnConfig::precision = bf16 (skipped with the reason on hosts without
+// AVX512-BF16).
+void BM_TrainStepBf16(benchmark::State& state) { train_step(state, sf::nn::Precision::kBf16); }
+BENCHMARK(BM_TrainStepBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The train step's parts, one at a time, on the paper network at batch 32 after a forward
+// and backward (docs/network.md's profile): 0-2 conv layer l forward, 3-5 conv layer l-3
+// backward, 6 fc1 forward, 7 fc1 backward, 8 Adam over the whole block.
+void BM_Part(benchmark::State& state) {
+  sf::enable_flush_to_zero();
+  const int part = static_cast<int>(state.range(0));
+  const uint32_t n = 32;
+  std::vector<uint8_t> mem(sf::nn::CnnWorkspace::arena_bytes(kShape, n, true) + 64);
+  sf::Arena arena(mem.data(), mem.size());
+  sf::nn::CnnWorkspace ws;
+  if (!ws.init(kShape, n, true, arena).is_ok()) state.SkipWithError("arena");
+  const size_t pf = kShape.param_floats();
+  std::vector<float> params(pf), grads(pf, 0.0f), m(pf, 0.0f), v(pf, 0.0f);
+  sf::Pcg32 rng(1);
+  sf::nn::cnn_init_params(kShape, params.data(), rng);
+  const std::vector<uint8_t> frames = random_frames(n, 2);
+  std::vector<const uint8_t*> ptrs(n);
+  for (uint32_t i = 0; i < n; ++i) ptrs[i] = frames.data() + static_cast<size_t>(i) * kShape.frame_bytes();
+  sf::nn::cnn_load_frames(kShape, ptrs.data(), n, ws.x0);
+  sf::nn::cnn_forward(kShape, params.data(), n, nullptr, ws);
+  for (size_t i = 0; i < static_cast<size_t>(n) * kShape.actions; ++i) ws.dq[i] = 0.01f * ws.q[i];
+  sf::nn::cnn_backward(kShape, params.data(), n, ws, grads.data());
+  using sf::nn::cnn_tensor;
+  double flops = 0.0;
+  const float* p = params.data();
+  float* g = grads.data();
+  for (auto _ : state) {
+    if (part < 3) {
+      const sf::nn::Conv2dDims d = sf::nn::conv_dims(kShape, part, n);
+      sf::nn::conv2d_f32_forward(d, part == 0 ? ws.x0 : ws.act[part - 1], cnn_tensor(kShape, p, 2 * part),
+                                 cnn_tensor(kShape, p, 2 * part + 1), ws.col[part], ws.block, ws.act[part], ws.gemm, true);
+      flops = 2.0 * d.col_floats() * d.out_c;
+    } else if (part < 6) {
+      const int l = part - 3;
+      const sf::nn::Conv2dDims d = sf::nn::conv_dims(kShape, l, n);
+      sf::nn::conv2d_f32_backward(d, l == 0 ? ws.x0 : ws.act[l - 1], ws.col[l], cnn_tensor(kShape, p, 2 * l),
+                                  ws.dact[l], cnn_tensor(kShape, g, 2 * l), cnn_tensor(kShape, g, 2 * l + 1), ws.block,
+                                  l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm, true);
+      flops = 2.0 * d.col_floats() * d.out_c * (l > 0 ? 2 : 1);
+    } else if (part == 6) {
+      sf::nn::linear_f32_forward(sf::nn::LinearDims{n, kShape.flat(), kShape.hidden, 0, kShape.head_in()}, ws.flat,
+                                 cnn_tensor(kShape, p, 6), cnn_tensor(kShape, p, 7), ws.z, ws.gemm);
+      flops = 2.0 * n * kShape.flat() * kShape.hidden;
+    } else if (part == 7) {
+      sf::nn::linear_f32_backward(sf::nn::LinearDims{n, kShape.flat(), kShape.hidden, 0, kShape.head_in()}, ws.flat,
+                                  cnn_tensor(kShape, p, 6), ws.dz, cnn_tensor(kShape, g, 6), cnn_tensor(kShape, g, 7),
+                                  ws.dflat, ws.gemm, true);
+      flops = 4.0 * n * kShape.flat() * kShape.hidden;
+    } else {
+      sf::nn::adam_f32_step(sf::nn::AdamConfig{}, 1, 0.5f, params.data(), grads.data(), m.data(), v.data(), pf);
+    }
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Part)->DenseRange(0, 8)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "golden_batch.h"
 #include "nn_test_util.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/nn/cnn.h"
@@ -14,9 +15,11 @@
 namespace {
 
 using sf::nn::CnnShape;
+using sf::test::load_f32;
+using sf::test::loss_and_dq;
 using sf::test::rel_err;
 
-constexpr uint64_t kWeightSeed = 1234;  // as WEIGHT_SEED in the script
+constexpr uint64_t kWeightSeed = sf::test::kGoldenWeightSeed;
 constexpr float kClip = 0.25f;          // as CLIP_NORM in the script
 constexpr size_t kFc1Stride = 97;
 constexpr double kTol = 1e-4;
@@ -26,25 +29,7 @@ struct Case {
   CnnShape shape;
 };
 
-std::vector<float> load_f32(const std::string& path, size_t expect) {
-  const sf::host::NpyArray a = sf::host::read_npy(path);
-  EXPECT_EQ(a.size(), expect) << path;
-  const float* p = a.data<float>(path);
-  return std::vector<float>(p, p + a.size());
-}
-
 class CnnGolden : public ::testing::TestWithParam<Case> {};
-
-// Loss and dq of the taken actions, as the DQN computes them.
-float loss_and_dq(const CnnShape& s, uint32_t n, const float* q, const int32_t* actions, const float* y, float* dq) {
-  std::memset(dq, 0, sizeof(float) * n * s.actions);
-  std::vector<float> pred(n), g(n);
-  for (uint32_t i = 0; i < n; ++i) pred[i] = q[i * s.actions + static_cast<uint32_t>(actions[i])];
-  const float loss = sf::nn::huber_f32_forward(pred.data(), y, n, 1.0f);
-  sf::nn::huber_f32_backward(pred.data(), y, n, 1.0f, g.data());
-  for (uint32_t i = 0; i < n; ++i) dq[i * s.actions + static_cast<uint32_t>(actions[i])] = g[i];
-  return loss;
-}
 
 void expect_tensors(const CnnShape& s, const float* block, const std::string& dir, bool sampled_fc1) {
   for (int t = 0; t < CnnShape::kTensors; ++t) {

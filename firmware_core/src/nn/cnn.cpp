@@ -27,13 +27,14 @@ uint32_t fan_in(const CnnShape& s, int t) {
 
 const char* cnn_tensor_name(int t) { return t >= 0 && t < CnnShape::kTensors ? kTensorNames[t] : ""; }
 
-Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& arena) {
+Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& arena, bool keep_col) {
   capacity = batch;
   learning = learn;
   x0 = take(arena, static_cast<size_t>(batch) * s.input_floats());
   bool ok = x0 != nullptr;
   ok = (block = take(arena, col_floats(s, batch))) != nullptr && ok;
-  if (learn)
+  for (int l = 0; l < 3; ++l) col[l] = nullptr;
+  if (learn && keep_col)
     for (int l = 0; l < 3; ++l) ok = (col[l] = take(arena, conv_dims(s, l, batch).col_floats())) != nullptr && ok;
   for (int l = 0; l < 3; ++l) ok = (act[l] = take(arena, conv_out_floats(s, l, batch))) != nullptr && ok;
   ok = (flat = take(arena, static_cast<size_t>(batch) * s.flat())) != nullptr && ok;
@@ -104,54 +105,77 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
   }
 }
 
+void cnn_flatten(const CnnShape& s, uint32_t n, const float* act3, float* flat) {
+  // [C][N][HW] -> [N][C*HW] (PyTorch's flatten order of NCHW).
+  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
+  for (uint32_t c = 0; c < c3; ++c)
+    for (uint32_t i = 0; i < n; ++i)
+      std::memcpy(flat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw,
+                  act3 + (static_cast<size_t>(c) * n + i) * hw, sizeof(float) * hw);
+}
+
+void cnn_unflatten(const CnnShape& s, uint32_t n, const float* dflat, float* dact3) {
+  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
+  for (uint32_t c = 0; c < c3; ++c)
+    for (uint32_t i = 0; i < n; ++i)
+      std::memcpy(dact3 + (static_cast<size_t>(c) * n + i) * hw,
+                  dflat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw, sizeof(float) * hw);
+}
+
+void cnn_hidden_forward(const CnnShape& s, uint32_t n, const float* extra, float* z) {
+  const uint32_t ld = s.head_in();
+  for (uint32_t i = 0; i < n; ++i) {
+    float* row = z + static_cast<size_t>(i) * ld;
+    relu_f32_forward(row, s.hidden);
+    if (s.extra) std::memcpy(row + s.hidden, extra + static_cast<size_t>(i) * s.extra, sizeof(float) * s.extra);
+  }
+}
+
+void cnn_hidden_backward(const CnnShape& s, uint32_t n, const float* z, float* dz) {
+  const uint32_t ld = s.head_in();
+  for (uint32_t i = 0; i < n; ++i)
+    relu_f32_backward(z + static_cast<size_t>(i) * ld, dz + static_cast<size_t>(i) * ld, s.hidden);
+}
+
 void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws) {
   const float* in = ws.x0;
   for (int l = 0; l < 3; ++l) {
     const Conv2dDims d = conv_dims(s, l, n);
     conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), cnn_tensor(s, params, 2 * l + 1), ws.col[l], ws.block,
-                       ws.act[l], ws.gemm);
-    relu_f32_forward(ws.act[l], d.out_floats());
+                       ws.act[l], ws.gemm, true);
     in = ws.act[l];
   }
-  // [C][N][HW] -> [N][C*HW] (PyTorch's flatten order of NCHW).
-  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
-  for (uint32_t c = 0; c < c3; ++c)
-    for (uint32_t i = 0; i < n; ++i)
-      std::memcpy(ws.flat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw,
-                  ws.act[2] + (static_cast<size_t>(c) * n + i) * hw, sizeof(float) * hw);
+  cnn_flatten(s, n, ws.act[2], ws.flat);
   const uint32_t ld = s.head_in();
   linear_f32_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6),
                      cnn_tensor(s, params, 7), ws.z, ws.gemm);
-  for (uint32_t i = 0; i < n; ++i) {
-    float* row = ws.z + static_cast<size_t>(i) * ld;
-    relu_f32_forward(row, s.hidden);
-    if (s.extra) std::memcpy(row + s.hidden, extra + static_cast<size_t>(i) * s.extra, sizeof(float) * s.extra);
-  }
+  cnn_hidden_forward(s, n, extra, ws.z);
   linear_f32_forward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), cnn_tensor(s, params, 9),
                      ws.q, ws.gemm);
 }
 
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate) {
+                  bool accumulate, double* grad_sq) {
   const uint32_t ld = s.head_in();
+  // Squared norms per layer, added in a fixed order (the padding between tensors is zero).
+  double sq[5] = {};
+  double* const want = grad_sq ? sq : nullptr;
   linear_f32_backward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), ws.dq,
-                      cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate);
-  for (uint32_t i = 0; i < n; ++i)
-    relu_f32_backward(ws.z + static_cast<size_t>(i) * ld, ws.dz + static_cast<size_t>(i) * ld, s.hidden);
+                      cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate,
+                      want ? &sq[4] : nullptr);
+  cnn_hidden_backward(s, n, ws.z, ws.dz);
   linear_f32_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6), ws.dz,
-                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate);
-  const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
-  for (uint32_t c = 0; c < c3; ++c)
-    for (uint32_t i = 0; i < n; ++i)
-      std::memcpy(ws.dact[2] + (static_cast<size_t>(c) * n + i) * hw,
-                  ws.dflat + static_cast<size_t>(i) * s.flat() + static_cast<size_t>(c) * hw, sizeof(float) * hw);
+                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate,
+                      want ? &sq[3] : nullptr);
+  cnn_unflatten(s, n, ws.dflat, ws.dact[2]);
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);
     relu_f32_backward(ws.act[l], ws.dact[l], d.out_floats());
     conv2d_f32_backward(d, l == 0 ? ws.x0 : ws.act[l - 1], ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l],
                         cnn_tensor(s, grads, 2 * l), cnn_tensor(s, grads, 2 * l + 1), ws.block,
-                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm, accumulate);
+                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm, accumulate, want ? &sq[l] : nullptr);
   }
+  if (grad_sq) *grad_sq = sq[0] + sq[1] + sq[2] + sq[3] + sq[4];
 }
 
 }  // namespace nn

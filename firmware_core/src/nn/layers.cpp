@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "linear_avx512.h"
+#if defined(__AVX512F__)
+#include "tile_kernels.h"
+#endif
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -48,12 +50,6 @@ void gather_stride2(const float* src, float* out, uint32_t count) {
 #endif
   for (; j < count; ++j) out[j] = src[2 * j];
 }
-
-#if SF_NN_LINEAR_AVX512
-// Weight matrices at least this big (floats) use the packing-free kernels: there packing W
-// costs more than the small operand's re-reads from L2. (fc1 of the paper net: 2 M floats.)
-constexpr size_t kDirectLinearMinWeights = 64u * 1024u;
-#endif
 
 #if defined(__AVX512F__)
 // The paper network's convolutions (3x3, stride 2, pad 1, in_w = 2 out_w, out_w a multiple
@@ -263,7 +259,7 @@ void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t cou
 }
 
 void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
-                        float* block_buf, float* out, GemmScratch& s) {
+                        float* block_buf, float* out, GemmScratch& s, bool relu) {
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   const uint32_t block = conv_block_samples(d);
   for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
@@ -273,6 +269,13 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
     const uint32_t ld = col_full ? m : rows;
     im2col_f32(d, in, n0, count, col, ld);
     float* out0 = out + static_cast<size_t>(n0) * per;
+#if defined(__AVX512F__)
+    // out block (O x rows, row stride M) = W (O x K) col (K x rows) + b, ReLU fused: the
+    // im2col block is the kernel's B operand as it stands (no packing).
+    (void)s;
+    tiles::gemm_bcast<tiles::F32, 4, 6>(tiles::BcastArgs<tiles::F32>{d.out_c, rows, kk, w, kk, 1, col, ld, out0, m},
+                                         tiles::Epilogue{b, relu, false, nullptr});
+#else
     for (uint32_t co = 0; co < d.out_c; ++co) {
       float* row = out0 + static_cast<size_t>(co) * m;
       for (uint32_t i = 0; i < rows; ++i) row[i] = b[co];
@@ -280,12 +283,32 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
     // Column-major view: out block (rows x O, leading dim M) += col (rows x K) * W (K x O),
     // with W OIHW = (K x O) column-major.
     gemm_f32(Op::kN, Op::kN, rows, d.out_c, kk, col, ld, w, kk, out0, m, true, s);
+    if (relu)
+      for (uint32_t co = 0; co < d.out_c; ++co) relu_f32_forward(out0 + static_cast<size_t>(co) * m, rows);
+#endif
   }
 }
 
+namespace {
+
+// Adds the squares of x[0, n) to *sq (nullptr: nothing), 16 partial sums in a fixed order.
+void add_squares(const float* x, size_t n, double* sq) {
+  if (sq == nullptr) return;
+  float acc[16] = {};
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int j = 0; j < 16; ++j) acc[j] += x[i + j] * x[i + j];
+  double total = 0.0;
+  for (; i < n; ++i) total += static_cast<double>(x[i]) * x[i];
+  for (float a : acc) total += a;
+  *sq += total;
+}
+
+}  // namespace
+
 void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
                          const float* dout, float* dw, float* db, float* block_buf, float* din, GemmScratch& s,
-                         bool accumulate) {
+                         bool accumulate, double* grad_sq) {
   const uint32_t m = static_cast<uint32_t>(d.col_cols()), kk = d.col_rows(), per = d.out_h() * d.out_w();
   for (uint32_t co = 0; co < d.out_c; ++co) {
     const float* row = dout + static_cast<size_t>(co) * m;
@@ -298,12 +321,38 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
     for (int j = 0; j < 16; ++j) sum += acc[j];
     db[co] = accumulate ? db[co] + sum : sum;
   }
+  const uint32_t block = conv_block_samples(d);
+#if defined(__AVX512F__)
+  // dW (O x K) += dout (O x M) . col (K x M) in the dot form over the pixels, block by block
+  // while the block's im2col is in cache; dcol (K x rows) = W^T dout in the broadcast form
+  // (A(k, o) = W[o][k]), then col2im. No packing, no transposed copy. When accumulating, the
+  // layer's dW is summed in the result scratch first and added to dw once, so that adding
+  // onto a filled block rounds like adding two finished gradients.
+  const size_t dw_floats = static_cast<size_t>(kk) * d.out_c;
+  float* dw_sum = accumulate && s.result != nullptr && s.result_floats >= dw_floats ? s.result : dw;
+  if (!accumulate || dw_sum != dw) std::memset(dw_sum, 0, sizeof(float) * dw_floats);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
+    const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
+    const uint32_t rows = count * per;
+    const float* dout0 = dout + static_cast<size_t>(n0) * per;
+    const float* col = col_full ? col_full + static_cast<size_t>(n0) * per : block_buf;
+    const uint32_t ld = col_full ? m : rows;
+    if (!col_full) im2col_f32(d, in, n0, count, block_buf, rows);
+    tiles::gemm_dot<tiles::F32, 4, 6>(tiles::DotArgs<tiles::F32>{d.out_c, kk, rows, dout0, m, col, ld, dw_sum, kk},
+                                       512, kk);
+    if (din == nullptr) continue;
+    tiles::gemm_bcast<tiles::F32, 4, 6>(
+        tiles::BcastArgs<tiles::F32>{kk, rows, d.out_c, w, 1, kk, dout0, m, block_buf, rows}, tiles::Epilogue{});
+    col2im_block(d, block_buf, rows, n0, count, din);
+  }
+  if (dw_sum != dw)
+    for (size_t i = 0; i < dw_floats; ++i) dw[i] += dw_sum[i];
+#else
   // With a result buffer (host), dW^T (O x K) = dout^T (O x M) * col (M x K) is accumulated
   // there and transposed at the end: packing the small dout^T transposed and col as a plain
   // column-major operand is cheaper than packing col^T. Without one (controller), directly
   // dW (K x O) = col^T (K x M) * dout (M x O).
   const bool transposed = s.result != nullptr && s.result_floats >= static_cast<size_t>(kk) * d.out_c;
-  const uint32_t block = conv_block_samples(d);
   for (uint32_t n0 = 0; n0 < d.batch; n0 += block) {
     const uint32_t count = n0 + block <= d.batch ? block : d.batch - n0;
     const uint32_t rows = count * per;
@@ -329,15 +378,22 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
         float& out = dw[static_cast<size_t>(co) * kk + r];
         out = accumulate ? out + g : g;
       }
+#endif
+  add_squares(dw, static_cast<size_t>(kk) * d.out_c, grad_sq);
+  add_squares(db, d.out_c, grad_sq);
 }
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
   const uint32_t ldy = d.y_stride();
-#if SF_NN_LINEAR_AVX512
-  // Large layers (fc1): W read in place, no packing (see linear_avx512.h).
-  if (d.batch > 1 && d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
-    avx512::linear_forward(d.batch, d.in, d.out, x, d.x_stride(), w, b, y, ldy);
+#if defined(__AVX512F__)
+  // Batched: y[n][o] = x[n] . W[o] in the dot form, W read in place (Eigen would first pack
+  // the whole 8 MB of fc1): blocks of 48 rows of W stay in L2 while chunks of 1024 inputs of
+  // 8 samples stay in L1.
+  if (d.batch > 1) {
+    for (uint32_t n = 0; n < d.batch; ++n) std::memcpy(y + static_cast<size_t>(n) * ldy, b, sizeof(float) * d.out);
+    tiles::gemm_dot<tiles::F32, 8, 3>(tiles::DotArgs<tiles::F32>{d.batch, d.out, d.in, x, d.x_stride(), w, d.in, y, ldy},
+                                       1024, 48);
     return;
   }
 #endif
@@ -358,26 +414,38 @@ void linear_f32_forward(const LinearDims& d, const float* x, const float* w, con
 }
 
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
-                         float* dx, GemmScratch& s, bool accumulate) {
+                         float* dx, GemmScratch& s, bool accumulate, double* grad_sq) {
   const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
-  // dW (in x out) = x (in x N) * dy^T (N x out). Accumulating into a zeroed block saves a
-  // memset of the 8 MB fc1 gradient per step (the DQN's Adam zeroes gradients as it reads them).
-  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
   if (!accumulate)
     for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
   for (uint32_t n = 0; n < d.batch; ++n) {
     const float* row = dy + static_cast<size_t>(n) * ldy;
     for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
   }
+#if defined(__AVX512F__)
+  // dW [out][in] (+)= sum_n dy[n][o] x[n][.] in the broadcast form (A(o, n) = dy[n][o]),
+  // written once with its squared norm taken on the way (the gradient norm costs no pass).
+  // Accumulating into a zeroed block saves a memset of the 8 MB fc1 gradient per step (the
+  // DQN's Adam zeroes gradients as it reads them).
+  (void)s;
+  double sq = 0.0;
+  tiles::gemm_bcast<tiles::F32, 4, 6>(tiles::BcastArgs<tiles::F32>{d.out, d.in, d.batch, dy, 1, ldy, x, ldx, dw, d.in},
+                                       tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
+  if (grad_sq) *grad_sq += sq;
+  add_squares(db, d.out, grad_sq);
   if (dx == nullptr) return;
-#if SF_NN_LINEAR_AVX512
-  if (d.in % 16 == 0 && static_cast<size_t>(d.in) * d.out >= kDirectLinearMinWeights) {
-    avx512::linear_backward_dx(d.batch, d.in, d.out, dy, ldy, w, dx, ldx);
-    return;
-  }
-#endif
+  // dx [N][in] = sum_o dy[n][o] W[o][.]: W streamed once per column tile, dy broadcast.
+  tiles::gemm_bcast<tiles::F32, 8, 3>(tiles::BcastArgs<tiles::F32>{d.batch, d.in, d.out, dy, ldy, 1, w, d.in, dx, ldx},
+                                       tiles::Epilogue{});
+#else
+  // dW (in x out) = x (in x N) * dy^T (N x out).
+  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
+  add_squares(dw, static_cast<size_t>(d.in) * d.out, grad_sq);
+  add_squares(db, d.out, grad_sq);
+  if (dx == nullptr) return;
   // dx (in x N) = W (in x out) * dy (out x N)
   gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
+#endif
 }
 
 void relu_f32_forward(float* x, size_t n) {

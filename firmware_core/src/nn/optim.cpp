@@ -2,19 +2,29 @@
 
 #include <cmath>
 
+#if defined(__AVX512F__)
+#include "adam_avx512.h"
+#endif
+
 namespace sf {
 namespace nn {
 
-namespace {
-
-template <bool kClear>
-void adam_impl(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* clear,
-               float* m, float* v, size_t n) {
+AdamCoefficients AdamCoefficients::at(const AdamConfig& c, uint64_t t) {
   const double bc1 = 1.0 - std::pow(static_cast<double>(c.beta1), static_cast<double>(t));
   const double bc2 = 1.0 - std::pow(static_cast<double>(c.beta2), static_cast<double>(t));
-  const float step = static_cast<float>(c.lr / bc1);
-  const float inv_sqrt_bc2 = static_cast<float>(1.0 / std::sqrt(bc2));
-  const float b1 = c.beta1, b2 = c.beta2, a1 = 1.0f - c.beta1, a2 = 1.0f - c.beta2, eps = c.eps;
+  return AdamCoefficients{static_cast<float>(c.lr / bc1), static_cast<float>(1.0 / std::sqrt(bc2)),
+                          c.beta1, c.beta2, 1.0f - c.beta1, 1.0f - c.beta2, c.eps};
+}
+
+namespace {
+
+// Updates n elements; clear (grads itself, or nullptr) is zeroed as it is read.
+void adam_impl(const AdamCoefficients& k, float grad_scale, float* params, const float* grads, float* clear, float* m,
+               float* v, size_t n) {
+#if defined(__AVX512F__)
+  adam_range(AdamLanes(k, grad_scale), params, grads, m, v, clear, n);
+#else
+  const float step = k.step, inv_sqrt_bc2 = k.inv_sqrt_bc2, b1 = k.b1, b2 = k.b2, a1 = k.a1, a2 = k.a2, eps = k.eps;
   for (size_t i = 0; i < n; ++i) {
     const float g = grads[i] * grad_scale;
     const float mi = b1 * m[i] + a1 * g;
@@ -22,20 +32,26 @@ void adam_impl(const AdamConfig& c, uint64_t t, float grad_scale, float* params,
     m[i] = mi;
     v[i] = vi;
     params[i] -= step * mi / (std::sqrt(vi) * inv_sqrt_bc2 + eps);
-    if (kClear) clear[i] = 0.0f;
+    if (clear) clear[i] = 0.0f;
   }
+#endif
 }
 
 }  // namespace
 
+void adam_f32_apply(const AdamCoefficients& k, float grad_scale, float* params, float* grads, float* m, float* v,
+                    size_t n, bool clear) {
+  adam_impl(k, grad_scale, params, grads, clear ? grads : nullptr, m, v, n);
+}
+
 void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* params, const float* grads, float* m,
                    float* v, size_t n) {
-  adam_impl<false>(c, t, grad_scale, params, grads, nullptr, m, v, n);
+  adam_impl(AdamCoefficients::at(c, t), grad_scale, params, grads, nullptr, m, v, n);
 }
 
 void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, float* params, float* grads, float* m,
                              float* v, size_t n) {
-  adam_impl<true>(c, t, grad_scale, params, grads, grads, m, v, n);
+  adam_impl(AdamCoefficients::at(c, t), grad_scale, params, grads, grads, m, v, n);
 }
 
 float grad_norm_f32(const float* g, size_t n) {

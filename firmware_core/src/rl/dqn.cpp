@@ -17,6 +17,16 @@ uint32_t argmax(const float* q, uint32_t n) {
   return best;
 }
 
+// The "precision" record of a checkpoint (fp32 when absent: written before it existed).
+Result<nn::Precision> read_precision(const BlobReader& r) {
+  if (!r.find("precision").is_ok()) return nn::Precision::kF32;
+  uint32_t p = 0;
+  SF_RETURN_IF_ERROR(r.read("precision", DType::kU32, Shape(1), &p));
+  if (p > static_cast<uint32_t>(nn::Precision::kBf16))
+    return Status(StatusCode::kCorrupt, "dqn load: checkpoint has an unknown precision code");
+  return static_cast<nn::Precision>(p);
+}
+
 // Contiguous share [begin, end) of `total` items for task t of `tasks`.
 void share(size_t total, uint32_t t, uint32_t tasks, size_t& begin, size_t& end) {
   const size_t chunk = (total / tasks + 15u) & ~static_cast<size_t>(15u);
@@ -38,6 +48,8 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
   parallel_ = parallel ? parallel : &serial_;
   if (config.tasks > 1 && parallel_->workers() < config.tasks)
     return Status(StatusCode::kInvalidArgument, "dqn: config.tasks exceeds the workers of the ParallelFor");
+  SF_RETURN_IF_ERROR(nn::precision_supported(config.precision));
+  const bool bf16 = config.precision == nn::Precision::kBf16;
   rng_ = rng;
   const size_t pf = shape.param_floats();
   online_ = arena.allocate_array<float>(pf).data();
@@ -50,8 +62,13 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     tasks_[t].grads = arena.allocate_array<float>(pf).data();
     if (!tasks_[t].grads) return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
     std::memset(tasks_[t].grads, 0, pf * sizeof(float));
-    SF_RETURN_IF_ERROR(tasks_[t].learn.init(shape, b, true, arena));
+    SF_RETURN_IF_ERROR(tasks_[t].learn.init(shape, b, true, arena, keeps_im2col(config)));
     SF_RETURN_IF_ERROR(tasks_[t].act.init(shape, b, false, arena));
+    if (bf16) SF_RETURN_IF_ERROR(tasks_[t].bf16.init(shape, b, true, arena));
+  }
+  if (bf16) {
+    SF_RETURN_IF_ERROR(online_bf16_.init(shape, true, arena));
+    SF_RETURN_IF_ERROR(target_bf16_.init(shape, false, arena));
   }
   frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
   next_frames_ = arena.allocate_array<const uint8_t*>(config.batch).data();
@@ -71,8 +88,21 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
   std::memcpy(target_, online_, shape.param_bytes());
   std::memset(adam_m_, 0, shape.param_bytes());
   std::memset(adam_v_, 0, shape.param_bytes());
+  bf16_stale_ = true;
+  refresh_bf16();
   env_steps_ = grad_steps_ = adam_t_ = episodes_ = 0;
   return Status::ok();
+}
+
+// Rebuilds the bf16 copies from the float32 weights (after init, load, or a write through
+// online()); a no-op in fp32 or when they are current.
+void DqnAgent::refresh_bf16() {
+  if (!bf16_stale_ || config_.precision != nn::Precision::kBf16) return;
+#if SF_NN_BF16
+  nn::cnn_bf16_convert(shape_, online_, online_bf16_);
+  nn::cnn_bf16_convert(shape_, target_, target_bf16_);
+#endif
+  bf16_stale_ = false;
 }
 
 uint32_t DqnAgent::greedy(const uint8_t* frame, const float* extra, float* q) {
@@ -105,7 +135,12 @@ void DqnAgent::observe(uint32_t action, float reward, const uint8_t* next_frame,
   if (env_steps_ % config_.target_update_every == 0) update_target();
 }
 
-void DqnAgent::update_target() { std::memcpy(target_, online_, shape_.param_bytes()); }
+void DqnAgent::update_target() {
+  std::memcpy(target_, online_, shape_.param_bytes());
+#if SF_NN_BF16
+  if (config_.precision == nn::Precision::kBf16 && !bf16_stale_) nn::cnn_bf16_copy(shape_, online_bf16_, target_bf16_);
+#endif
+}
 
 void DqnAgent::run_task(void* self, uint32_t task) { static_cast<DqnAgent*>(self)->train_rows(task); }
 
@@ -119,12 +154,22 @@ void DqnAgent::train_rows(uint32_t t) {
   const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
   // Targets: y = r + gamma * max_a Q_target(s', a) (double DQN: Q_target(s', argmax_a Q(s', a))),
   // without bootstrap at termination (truncated transitions do bootstrap).
+  const bool bf16 = config_.precision == nn::Precision::kBf16;
+  // The network passes of this precision (bf16: conv and fc1 products from the bf16 copies).
+  auto forward = [&](const float* params, const nn::CnnBf16Weights& w, const float* extra, nn::CnnWorkspace& ws) {
+#if SF_NN_BF16
+    if (bf16) return nn::cnn_forward_bf16(shape_, params, w, n, extra, ws, task.bf16);
+#else
+    (void)w;
+#endif
+    nn::cnn_forward(shape_, params, n, extra, ws);
+  };
   nn::cnn_load_frames(shape_, next_frames_ + row0, n, task.act.x0);
   if (config_.double_dqn) {
-    nn::cnn_forward(shape_, online_, n, next_ex, task.act);
+    forward(online_, online_bf16_, next_ex, task.act);
     for (uint32_t i = 0; i < n; ++i) best_[row0 + i] = argmax(task.act.q + static_cast<size_t>(i) * a_n, a_n);
   }
-  nn::cnn_forward(shape_, target_, n, next_ex, task.act);
+  forward(target_, target_bf16_, next_ex, task.act);
   for (uint32_t i = 0; i < n; ++i) {
     const float* q = task.act.q + static_cast<size_t>(i) * a_n;
     const float next = q[config_.double_dqn ? best_[row0 + i] : argmax(q, a_n)];
@@ -132,7 +177,7 @@ void DqnAgent::train_rows(uint32_t t) {
   }
   // Online forward; Huber loss on the taken action's Q, averaged over the whole batch.
   nn::cnn_load_frames(shape_, frames_ + row0, n, task.learn.x0);
-  nn::cnn_forward(shape_, online_, n, ex, task.learn);
+  forward(online_, online_bf16_, ex, task.learn);
   std::memset(task.learn.dq, 0, sizeof(float) * n * a_n);
   double loss = 0.0;
   for (uint32_t i = 0; i < n; ++i) {
@@ -144,8 +189,14 @@ void DqnAgent::train_rows(uint32_t t) {
     task.learn.dq[static_cast<size_t>(i) * a_n + actions_[row0 + i]] = g / static_cast<float>(config_.batch);
   }
   task.loss = loss;
-  // Accumulate into the gradient block, which Adam (task 0) and the reduction (others) leave zeroed.
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true);
+  // Accumulate into the gradient block, which Adam (task 0) and the reduction (others) leave
+  // zeroed. With one task the block is then the whole gradient, and its norm comes from the
+  // backward's kernels as they write it (no pass over the 8.5 MB block).
+  double* const sq = config_.tasks == 1 ? &task.grad_sq : nullptr;
+#if SF_NN_BF16
+  if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
+#endif
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq);
 }
 
 // Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
@@ -168,10 +219,17 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
 
 void DqnAgent::run_adam(void* self, uint32_t t) {
   DqnAgent& a = *static_cast<DqnAgent*>(self);
+  const nn::AdamCoefficients k = nn::AdamCoefficients::at(a.config_.adam, a.adam_t_);
+#if SF_NN_BF16
+  // bf16: the same update, and the bf16 copy of the new weights written in the same pass.
+  if (a.config_.precision == nn::Precision::kBf16)
+    return nn::adam_f32_step_bf16(k, a.grad_scale_, a.shape_, a.online_, a.tasks_[0].grads, a.adam_m_, a.adam_v_,
+                                  a.online_bf16_, t, a.config_.tasks);
+#endif
   size_t begin, end;
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
-  nn::adam_f32_step_and_clear(a.config_.adam, a.adam_t_, a.grad_scale_, a.online_ + begin,
-                              a.tasks_[0].grads + begin, a.adam_m_ + begin, a.adam_v_ + begin, end - begin);
+  nn::adam_f32_apply(k, a.grad_scale_, a.online_ + begin, a.tasks_[0].grads + begin, a.adam_m_ + begin,
+                     a.adam_v_ + begin, end - begin, true);
 }
 
 float DqnAgent::train_step() {
@@ -192,14 +250,17 @@ float DqnAgent::train_step() {
       std::memcpy(next_extras_ + static_cast<size_t>(i) * k, tr.next_extra, sizeof(float) * k);
     }
   }
+  refresh_bf16();
   const uint32_t tasks = config_.tasks;
   parallel_->run(&DqnAgent::run_task, this, tasks);
-  parallel_->run(&DqnAgent::run_reduce, this, tasks);
   double sq = 0.0, loss = 0.0;
-  for (uint32_t t = 0; t < tasks; ++t) {
-    sq += partial_norm_[t];
-    loss += tasks_[t].loss;
+  if (tasks == 1) {
+    sq = tasks_[0].grad_sq;
+  } else {
+    parallel_->run(&DqnAgent::run_reduce, this, tasks);
+    for (uint32_t t = 0; t < tasks; ++t) sq += partial_norm_[t];
   }
+  for (uint32_t t = 0; t < tasks; ++t) loss += tasks_[t].loss;
   last_grad_norm_ = static_cast<float>(std::sqrt(sq));
   grad_scale_ = config_.grad_clip_norm > 0.0f ? nn::clip_scale(last_grad_norm_, config_.grad_clip_norm) : 1.0f;
   ++adam_t_;
@@ -228,6 +289,8 @@ Result<size_t> DqnAgent::save(Span<uint8_t> out, bool with_replay) const {
   std::memcpy(&spare_bits, &st.spare_normal, sizeof(spare_bits));
   const uint64_t rng[4] = {st.state, st.increment, spare_bits, st.has_spare_normal};
   (void)w.add("rng", DType::kU64, Shape(4), rng);
+  const uint32_t precision = static_cast<uint32_t>(config_.precision);
+  (void)w.add("precision", DType::kU32, Shape(1), &precision);
   if (with_replay) {
     const ReplayBuffer& r = replay_;
     const uint32_t slots = static_cast<uint32_t>(r.slots());
@@ -266,6 +329,7 @@ Status DqnAgent::load(Span<const uint8_t> blob) {
   uint64_t counters[kDqnCounterCount], rng[4];
   SF_RETURN_IF_ERROR(r.read("counters", DType::kU64, Shape(kDqnCounterCount), counters));
   SF_RETURN_IF_ERROR(r.read("rng", DType::kU64, Shape(4), rng));
+  SF_RETURN_IF_ERROR(read_precision(r).status());
   const bool with_replay = r.find("replay.cursor").is_ok();
   const uint32_t slots = static_cast<uint32_t>(replay_.slots());
   uint64_t cur[3] = {};
@@ -314,7 +378,16 @@ Status DqnAgent::load(Span<const uint8_t> blob) {
   std::memcpy(&st.spare_normal, &spare_bits, sizeof(spare_bits));
   st.has_spare_normal = static_cast<uint32_t>(rng[3]);
   rng_.set_state(st);
+  // The checkpoint holds the float32 state only; this agent's precision rebuilds its copies.
+  bf16_stale_ = true;
+  refresh_bf16();
   return Status::ok();
+}
+
+Result<nn::Precision> DqnAgent::saved_precision(Span<const uint8_t> blob) {
+  const Result<BlobReader> opened = BlobReader::open(blob, kKind);
+  SF_RETURN_IF_ERROR(opened.status());
+  return read_precision(opened.value());
 }
 
 }  // namespace rl

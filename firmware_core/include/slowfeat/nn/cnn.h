@@ -56,13 +56,14 @@ constexpr GemmPanels gemm_panels(const CnnShape& s, uint32_t batch, bool learnin
 }
 
 // Activations and scratch for batches of up to `batch` frames. Both modes keep one im2col
-// block buffer for all layers (conv2d_f32_* work block by block); learning also keeps each
-// layer's whole im2col for backward, and the gradient buffers.
+// block buffer for all layers (conv2d_f32_* work block by block); learning adds the gradient
+// buffers and, with `keep_col`, each layer's whole im2col for backward (without it, backward
+// recomputes each im2col block from the layer's input while the block is in cache).
 struct CnnWorkspace {
   uint32_t capacity = 0;
   bool learning = false;
   float* x0 = nullptr;        // input [C][N][H][W], pixels/255
-  float* col[3] = {};         // learning: each conv layer's whole im2col, kept for backward
+  float* col[3] = {};         // learning with keep_col: each conv layer's whole im2col, for backward
   float* block = nullptr;     // im2col / dcol block scratch shared by the conv layers
   float* act[3] = {};         // conv outputs after ReLU, [C][N][H][W]
   float* flat = nullptr;      // [N][flat]
@@ -80,9 +81,9 @@ struct CnnWorkspace {
     return m;
   }
   // Exact floats of every buffer, in allocation order (see arena_bytes / init).
-  static constexpr size_t activation_floats(const CnnShape& s, uint32_t batch, bool learning) {
+  static constexpr size_t activation_floats(const CnnShape& s, uint32_t batch, bool learning, bool keep_col = true) {
     size_t f = static_cast<size_t>(batch) * s.input_floats() + col_floats(s, batch);
-    for (int l = 0; l < 3; ++l) f += learning ? conv_dims(s, l, batch).col_floats() : 0;
+    for (int l = 0; l < 3; ++l) f += learning && keep_col ? conv_dims(s, l, batch).col_floats() : 0;
     for (int l = 0; l < 3; ++l) f += conv_out_floats(s, l, batch);
     f += static_cast<size_t>(batch) * (s.flat() + s.head_in() + s.actions);
     if (learning) {
@@ -91,16 +92,18 @@ struct CnnWorkspace {
     }
     return f;
   }
-  static constexpr int buffer_count(bool learning) { return learning ? 17 : 8; }
+  static constexpr int buffer_count(bool learning, bool keep_col = true) {
+    return learning ? (keep_col ? 17 : 14) : 8;
+  }
   // Arena bytes init() needs, alignment slack included.
-  static constexpr size_t arena_bytes(const CnnShape& s, uint32_t batch, bool learning) {
+  static constexpr size_t arena_bytes(const CnnShape& s, uint32_t batch, bool learning, bool keep_col = true) {
     const GemmPanels p = gemm_panels(s, batch, learning);
-    return activation_floats(s, batch, learning) * sizeof(float) +
-           static_cast<size_t>(buffer_count(learning)) * (Arena::kDefaultAlign - 1) +
+    return activation_floats(s, batch, learning, keep_col) * sizeof(float) +
+           static_cast<size_t>(buffer_count(learning, keep_col)) * (Arena::kDefaultAlign - 1) +
            GemmScratch::arena_bytes(p.a, p.b, p.result);
   }
 
-  Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena);
+  Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena, bool keep_col = true);
 };
 
 // Parameter tensor t inside a block.
@@ -116,13 +119,23 @@ void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng);
 // Converts `n` frames (each H x W x C uint8, HWC as a camera delivers) to ws.x0 (pixels/255, CNHW).
 void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0);
 
+// The steps between the layers, shared by the float32 and the bf16 network: conv3's output
+// [C][N][HW] to fc1's input [N][C*HW] (PyTorch's flatten order) and back for the gradient;
+// ReLU of the hidden units of z ([N][head_in]) and the copy of the features after them;
+// the ReLU mask of dz.
+void cnn_flatten(const CnnShape& s, uint32_t n, const float* act3, float* flat);
+void cnn_unflatten(const CnnShape& s, uint32_t n, const float* dflat, float* dact3);
+void cnn_hidden_forward(const CnnShape& s, uint32_t n, const float* extra, float* z);
+void cnn_hidden_backward(const CnnShape& s, uint32_t n, const float* z, float* dz);
+
 // Forward of n <= ws.capacity inputs already in ws.x0; `extra` is [n][s.extra] (nullptr if
 // s.extra == 0). Results: ws.q [n][actions], hidden layer in ws.z (row stride head_in()).
 void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws);
 // Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
-// overwritten, or added to with `accumulate`.
+// overwritten, or added to with `accumulate`. With `grad_sq`, *grad_sq receives the squared
+// L2 norm of the resulting block, taken as the kernels write it (no extra pass over it).
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate = false);
+                  bool accumulate = false, double* grad_sq = nullptr);
 
 }  // namespace nn
 }  // namespace sf

@@ -50,18 +50,19 @@ void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t coun
 // adjoint of im2col); the block's samples of din are overwritten.
 void col2im_f32(const Conv2dDims& d, const float* col, uint32_t n0, uint32_t count, float* din);
 
-// out = W * im2col(in) + b (no activation), computed block by block of samples so that each
-// im2col block is in cache for its GEMM. `col_full` (col_floats(), or nullptr) keeps the
-// whole im2col for backward; otherwise `block` (conv_block_floats()) is the scratch.
+// out = W * im2col(in) + b (then max(., 0) with `relu`), computed block by block of samples
+// so that each im2col block is in cache for its GEMM. `col_full` (col_floats(), or nullptr)
+// keeps the whole im2col for backward; otherwise `block` (conv_block_floats()) is the scratch.
 void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, const float* b, float* col_full,
-                        float* block, float* out, GemmScratch& s);
+                        float* block, float* out, GemmScratch& s, bool relu = false);
 // dw, db and, when din != nullptr, din from dout. Uses the forward's `col_full` when given,
 // else recomputes im2col from `in` block by block. `block` (conv_block_floats()) holds each
 // block of dout W^T before col2im (and the recomputed im2col).
 // With `accumulate`, dw and db are added to instead of overwritten (din is always overwritten).
+// With `grad_sq`, the squared L2 norm of the resulting dw and db is added to *grad_sq.
 void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_full, const float* w,
                          const float* dout, float* dw, float* db, float* block, float* din, GemmScratch& s,
-                         bool accumulate = false);
+                         bool accumulate = false, double* grad_sq = nullptr);
 
 struct LinearDims {
   uint32_t batch, in, out;
@@ -74,8 +75,9 @@ struct LinearDims {
 // y = x W^T + b
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y, GemmScratch& s);
 // dw = dy^T x, db = sum_n dy (added to with `accumulate`), and dx = dy W when dx != nullptr.
+// With `grad_sq`, the squared L2 norm of the resulting dw and db is added to *grad_sq.
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
-                         float* dx, GemmScratch& s, bool accumulate = false);
+                         float* dx, GemmScratch& s, bool accumulate = false, double* grad_sq = nullptr);
 
 // In place: x = max(x, 0).
 void relu_f32_forward(float* x, size_t n);

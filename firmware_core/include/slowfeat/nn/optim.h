@@ -15,6 +15,15 @@ struct AdamConfig {
   float eps = 1e-8f;
 };
 
+// The step-t constants of the update below (bias corrections folded in), computed once per
+// step so that the update can run over pieces of the block (see adam_f32_apply).
+struct AdamCoefficients {
+  float step;          // lr / (1 - beta1^t)
+  float inv_sqrt_bc2;  // 1 / sqrt(1 - beta2^t)
+  float b1, b2, a1, a2, eps;
+  static AdamCoefficients at(const AdamConfig& c, uint64_t t);
+};
+
 // One Adam step t (1-based, after increment) with gradients scaled by `grad_scale` (the
 // clipping factor, fused here to save a pass over memory):
 //   g = scale * grad; m = b1 m + (1-b1) g; v = b2 v + (1-b2) g^2
@@ -25,6 +34,11 @@ void adam_f32_step(const AdamConfig& c, uint64_t t, float grad_scale, float* par
 // backward: cheaper than a separate memset of the block).
 void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, float* params, float* grads, float* m,
                              float* v, size_t n);
+
+// The update of adam_f32_step over n elements with precomputed coefficients, grads zeroed
+// after use when `clear`. Elementwise: running it piece by piece gives the same bits.
+void adam_f32_apply(const AdamCoefficients& k, float grad_scale, float* params, float* grads, float* m, float* v,
+                    size_t n, bool clear);
 
 // L2 norm of a gradient block (fixed summation order: deterministic).
 float grad_norm_f32(const float* grads, size_t n);

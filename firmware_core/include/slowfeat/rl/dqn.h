@@ -14,7 +14,9 @@
 #include "slowfeat/core/rng.h"
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/cnn_bf16.h"
 #include "slowfeat/nn/optim.h"
+#include "slowfeat/nn/precision.h"
 #include "slowfeat/nn/parallel.h"
 #include "slowfeat/rl/replay.h"
 
@@ -37,6 +39,10 @@ struct DqnConfig {
   float eval_epsilon = 0.05f;
   bool double_dqn = false;
   uint32_t tasks = 1;                // split of one train step (1 or 2; 2 = both host cores)
+  // Products of the train step: fp32, or bf16 (conv and fc1 GEMMs in bf16 with float32
+  // accumulation, float32 master weights / gradients / Adam; AVX512-BF16 hosts only, init
+  // says so elsewhere). Acting stays float32 either way. See slowfeat/nn/precision.h.
+  nn::Precision precision = nn::Precision::kF32;
 };
 
 constexpr size_t kDqnCounterCount = 4;
@@ -49,9 +55,19 @@ class DqnAgent {
   static constexpr size_t learner_param_bytes(const nn::CnnShape& s, const DqnConfig& c) {
     return (4 + static_cast<size_t>(c.tasks)) * Arena::worst_case_bytes(s.param_bytes());
   }
+  // Train path in bf16: each task's bf16 scratch, the bf16 copies of the online (forward and
+  // backward layouts) and target (forward) weights.
+  static constexpr size_t bf16_bytes(const nn::CnnShape& s, const DqnConfig& c) {
+    return c.precision == nn::Precision::kBf16
+               ? c.tasks * nn::CnnBf16Scratch::arena_bytes(s, per_task(c), true) +
+                     nn::CnnBf16Weights::arena_bytes(s, true) + nn::CnnBf16Weights::arena_bytes(s, false)
+               : 0;
+  }
   static constexpr size_t workspace_bytes(const nn::CnnShape& s, const DqnConfig& c) {
     const uint32_t b = per_task(c);
-    return c.tasks * (nn::CnnWorkspace::arena_bytes(s, b, true) + nn::CnnWorkspace::arena_bytes(s, b, false)) +
+    return c.tasks * (nn::CnnWorkspace::arena_bytes(s, b, true, keeps_im2col(c)) +
+                      nn::CnnWorkspace::arena_bytes(s, b, false)) +
+           bf16_bytes(s, c) +
            2 * Arena::worst_case_bytes(c.batch * sizeof(void*)) +
            2 * Arena::worst_case_bytes(static_cast<size_t>(c.batch) * s.extra * sizeof(float)) +
            2 * Arena::worst_case_bytes(c.batch * sizeof(float)) +
@@ -64,7 +80,8 @@ class DqnAgent {
   // Size of a learner checkpoint blob (with or without the replay buffer).
   static constexpr size_t state_blob_bytes(const nn::CnnShape& s, const DqnConfig& c, bool with_replay) {
     size_t r = blob_record_bytes(8 * sizeof(uint32_t)) + 4 * blob_record_bytes(s.param_bytes()) +
-               blob_record_bytes(kDqnCounterCount * sizeof(uint64_t)) + blob_record_bytes(4 * sizeof(uint64_t));
+               blob_record_bytes(kDqnCounterCount * sizeof(uint64_t)) + blob_record_bytes(4 * sizeof(uint64_t)) +
+               blob_record_bytes(sizeof(uint32_t));
     if (with_replay) {
       const size_t slots = ReplayBuffer::slots_for(c.replay_capacity);
       r += blob_record_bytes(slots * s.frame_bytes()) + blob_record_bytes(slots * sizeof(float)) +
@@ -104,7 +121,11 @@ class DqnAgent {
   float last_grad_norm() const { return last_grad_norm_; }
   const nn::CnnShape& shape() const { return shape_; }
   const DqnConfig& config() const { return config_; }
-  float* online() { return online_; }
+  // Writable weights: the bf16 copy is then rebuilt from them at the next train step.
+  float* online() {
+    bf16_stale_ = true;
+    return online_;
+  }
   const float* online() const { return online_; }
   const float* target() const { return target_; }
   ReplayBuffer& replay() { return replay_; }
@@ -112,16 +133,26 @@ class DqnAgent {
   // Whole learner state in the versioned blob format (kind "dqn-learner"): network, target,
   // Adam moments, counters, RNG state and, optionally, the replay buffer.
   Result<size_t> save(Span<uint8_t> out, bool with_replay) const;
-  // Restores a state saved by an agent of the same shape and replay capacity.
+  // Restores a state saved by an agent of the same shape and replay capacity, in either
+  // precision: the state is float32, and this agent goes on in its own config().precision.
   Status load(Span<const uint8_t> blob);
+  // The precision the checkpoint was written with (fp32 for checkpoints older than the
+  // record), so that a driver resuming a run can configure the agent as it was.
+  static Result<nn::Precision> saved_precision(Span<const uint8_t> blob);
 
  private:
   struct Task {
     nn::CnnWorkspace learn;
     nn::CnnWorkspace act;
+    nn::CnnBf16Scratch bf16;  // precision bf16 only
     float* grads = nullptr;
     double loss = 0.0;
+    double grad_sq = 0.0;     // one task: the gradient's squared norm, from the backward
   };
+  // The learning workspaces keep each layer's im2col for backward only in fp32 (the bf16
+  // backward packs its own operands from the layer inputs).
+  static constexpr bool keeps_im2col(const DqnConfig& c) { return c.precision == nn::Precision::kF32; }
+  void refresh_bf16();
   static void run_task(void* self, uint32_t task);
   static void run_reduce(void* self, uint32_t task);
   static void run_adam(void* self, uint32_t task);
@@ -137,6 +168,9 @@ class DqnAgent {
   float* target_ = nullptr;
   float* adam_m_ = nullptr;
   float* adam_v_ = nullptr;
+  nn::CnnBf16Weights online_bf16_;  // precision bf16: refreshed by every Adam step
+  nn::CnnBf16Weights target_bf16_;  // copied from online_bf16_ with the target
+  bool bf16_stale_ = false;         // the copies must be rebuilt from online_ / target_
   ReplayBuffer replay_;
   Pcg32 rng_;
   // Per-batch scratch.

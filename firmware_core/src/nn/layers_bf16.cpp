@@ -1,0 +1,201 @@
+// bf16 packing, kernels and layers (slowfeat/nn/bf16.h). Compiled for AVX512-BF16 by a
+// target pragma whatever -march the build uses (callers check precision_supported() first);
+// every header is included before the pragma so that nothing outside this file is compiled
+// for that instruction set.
+#include "slowfeat/nn/bf16.h"
+
+#include <cstring>
+
+#if SF_NN_BF16
+#include <immintrin.h>
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512vl,avx512dq,avx512bf16,fma")
+#define SF_NN_TILES_BF16 1
+#include "bf16_lanes.h"
+#include "tile_kernels.h"
+
+namespace sf {
+namespace nn {
+
+namespace {
+
+using tiles::Bf16;
+
+inline __mmask16 mask_of(uint32_t n) { return bf16_lane_mask(n); }
+
+void pack_row(const float* x, uint32_t n, uint32_t* out) {
+  uint32_t i = 0;
+  for (; i + 32 <= n; i += 32)
+    _mm512_storeu_si512(out + i / 2, bf16_row_words(_mm512_loadu_ps(x + i), _mm512_loadu_ps(x + i + 16)));
+  if (i < n) {
+    const uint32_t left = n - i;
+    const __m512 lo = _mm512_maskz_loadu_ps(mask_of(left), x + i);
+    const __m512 hi = _mm512_maskz_loadu_ps(mask_of(left > 16 ? left - 16 : 0), x + i + 16);
+    _mm512_mask_storeu_epi32(out + i / 2, mask_of(bf16_words(left)), bf16_row_words(lo, hi));
+  }
+}
+
+void pack_pair(const float* r0, const float* r1, uint32_t n, uint32_t* out) {
+  uint32_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_si512(out + i, bf16_pair_words(_mm512_loadu_ps(r0 + i), r1 ? _mm512_loadu_ps(r1 + i) : _mm512_setzero_ps()));
+  if (i < n) {
+    const __mmask16 m = mask_of(n - i);
+    const __m512 a = _mm512_maskz_loadu_ps(m, r0 + i);
+    const __m512 b = r1 ? _mm512_maskz_loadu_ps(m, r1 + i) : _mm512_setzero_ps();
+    _mm512_mask_storeu_epi32(out + i, m, bf16_pair_words(a, b));
+  }
+}
+
+}  // namespace
+
+void bf16_pack_rows(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
+  for (uint32_t r = 0; r < rows; ++r) pack_row(x + r * ld, n, out + r * ld_out);
+}
+
+void bf16_pack_row_pairs(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
+  for (uint32_t r = 0; r < rows; r += 2)
+    pack_pair(x + r * ld, r + 1 < rows ? x + (r + 1) * ld : nullptr, n, out + (r / 2) * ld_out);
+}
+
+void gemm_bf16_bcast(const Bf16Bcast& g) {
+  tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{g.rows, g.cols, g.steps, g.a, g.a_row, g.a_step, g.b, g.ldb,
+                                                       g.c, g.ldc},
+                                tiles::Epilogue{g.row_bias, g.relu, g.accumulate, nullptr});
+}
+
+void gemm_bf16_dot(uint32_t rows, uint32_t cols, uint32_t words, const uint32_t* a, size_t lda, const uint32_t* b,
+                   size_t ldb, float* c, size_t ldc) {
+  tiles::gemm_dot<Bf16, 4, 6>(tiles::DotArgs<Bf16>{rows, cols, words, a, lda, b, ldb, c, ldc}, 512, 1u << 30);
+}
+
+namespace {
+
+void add_squares(const float* x, size_t n, double* sq) {
+  if (sq == nullptr) return;
+  __m512 acc = _mm512_setzero_ps();
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 v = _mm512_loadu_ps(x + i);
+    acc = _mm512_fmadd_ps(v, v, acc);
+  }
+  if (i < n) {
+    const __m512 v = _mm512_maskz_loadu_ps(mask_of(static_cast<uint32_t>(n - i)), x + i);
+    acc = _mm512_fmadd_ps(v, v, acc);
+  }
+  *sq += static_cast<double>(_mm512_reduce_add_ps(acc));
+}
+
+// db[o] (+)= sum of row o of dout (rows of m floats, stride m).
+void bias_grad(const float* dout, uint32_t out_c, size_t m, float* db, bool accumulate) {
+  for (uint32_t co = 0; co < out_c; ++co) {
+    const float* row = dout + co * m;
+    __m512 acc = _mm512_setzero_ps();
+    size_t i = 0;
+    for (; i + 16 <= m; i += 16) acc = _mm512_add_ps(acc, _mm512_loadu_ps(row + i));
+    if (i < m) acc = _mm512_add_ps(acc, _mm512_maskz_loadu_ps(mask_of(static_cast<uint32_t>(m - i)), row + i));
+    const float sum = _mm512_reduce_add_ps(acc);
+    db[co] = accumulate ? db[co] + sum : sum;
+  }
+}
+
+}  // namespace
+
+void conv2d_bf16_forward(const Conv2dDims& d, const float* in, const uint32_t* w_rows, const float* b, float* block,
+                         uint32_t* scratch, float* out, bool relu) {
+  const size_t m = d.col_cols();
+  const uint32_t kk = d.col_rows(), kw = bf16_words(kk), per = d.out_h() * d.out_w();
+  const uint32_t bs = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += bs) {
+    const uint32_t count = n0 + bs <= d.batch ? bs : d.batch - n0;
+    const uint32_t rows = count * per;
+    // im2col in float32 (in L2), then pairs along K: B[kp][pixel] = (col[2kp], col[2kp+1]).
+    im2col_f32(d, in, n0, count, block, rows);
+    bf16_pack_row_pairs(block, rows, kk, rows, scratch, rows);
+    tiles::gemm_bcast<Bf16, 4, 6>(
+        tiles::BcastArgs<Bf16>{d.out_c, rows, kw, w_rows, kw, 1, scratch, rows, out + static_cast<size_t>(n0) * per, m},
+        tiles::Epilogue{b, relu, false, nullptr});
+  }
+}
+
+void conv2d_bf16_backward(const Conv2dDims& d, const float* in, const uint32_t* w_pairs, const float* dout, float* dw,
+                          float* db, float* block, uint32_t* scratch, float* din, bool accumulate, double* grad_sq,
+                          float* dw_scratch) {
+  const size_t m = d.col_cols();
+  const uint32_t kk = d.col_rows(), per = d.out_h() * d.out_w(), ow = bf16_words(d.out_c);
+  bias_grad(dout, d.out_c, m, db, accumulate);
+  // dW is summed over the blocks in dw_sum (dw itself unless accumulating onto a filled
+  // block, which then gets one add: the rounding of adding two finished gradients).
+  const size_t dw_floats = static_cast<size_t>(kk) * d.out_c;
+  float* dw_sum = accumulate ? dw_scratch : dw;
+  std::memset(dw_sum, 0, sizeof(float) * dw_floats);
+  const uint32_t bs = conv_block_samples(d);
+  for (uint32_t n0 = 0; n0 < d.batch; n0 += bs) {
+    const uint32_t count = n0 + bs <= d.batch ? bs : d.batch - n0;
+    const uint32_t rows = count * per, rw = bf16_words(rows);
+    const float* dout0 = dout + static_cast<size_t>(n0) * per;
+    uint32_t* col_w = scratch;                                    // [K][rw]: pairs of pixels
+    uint32_t* dout_w = col_w + static_cast<size_t>(kk) * rw;      // [O][rw]
+    uint32_t* dout_p = dout_w + static_cast<size_t>(d.out_c) * rw;  // [ceil(O/2)][rows]: pairs of channels
+    im2col_f32(d, in, n0, count, block, rows);
+    bf16_pack_rows(block, rows, kk, rows, col_w, rw);
+    bf16_pack_rows(dout0, m, d.out_c, rows, dout_w, rw);
+    // dW[o][k] += dout[o][.] . col[k][.] over this block's pixels.
+    tiles::gemm_dot<Bf16, 4, 6>(tiles::DotArgs<Bf16>{d.out_c, kk, rw, dout_w, rw, col_w, rw, dw_sum, kk}, 512, kk);
+    if (din == nullptr) continue;
+    // dcol[k][pixel] = sum_o W[o][k] dout[o][pixel]: A(k, j) = w_pairs[j][k], B = dout pairs.
+    bf16_pack_row_pairs(dout0, m, d.out_c, rows, dout_p, rows);
+    tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{kk, rows, ow, w_pairs, 1, kk, dout_p, rows, block, rows},
+                                  tiles::Epilogue{});
+    col2im_f32(d, block, n0, count, din);
+  }
+  if (accumulate)
+    for (size_t i = 0; i < dw_floats; ++i) dw[i] += dw_sum[i];
+  add_squares(dw, dw_floats, grad_sq);
+  add_squares(db, d.out_c, grad_sq);
+}
+
+void linear_bf16_forward(const LinearDims& d, const float* x, const uint32_t* w_rows, const float* b, float* y,
+                         uint32_t* scratch) {
+  const uint32_t ldy = d.y_stride(), iw = bf16_words(d.in);
+  bf16_pack_rows(x, d.x_stride(), d.batch, d.in, scratch, iw);
+  for (uint32_t n = 0; n < d.batch; ++n) std::memcpy(y + static_cast<size_t>(n) * ldy, b, sizeof(float) * d.out);
+  // y[n][o] += x[n] . W[o]: blocks of 48 rows of W stay in L2 while chunks of 1024 words of
+  // 8 samples stay in L1 (as linear_f32_forward).
+  tiles::gemm_dot<Bf16, 8, 3>(tiles::DotArgs<Bf16>{d.batch, d.out, iw, scratch, iw, w_rows, iw, y, ldy}, 1024, 48);
+}
+
+void linear_bf16_backward(const LinearDims& d, const float* x, const uint32_t* w_pairs, const float* dy, float* dw,
+                          float* db, float* dx, uint32_t* scratch, bool accumulate, double* grad_sq) {
+  const uint32_t ldx = d.x_stride(), ldy = d.y_stride(), nw = bf16_words(d.batch), ow = bf16_words(d.out);
+  if (!accumulate)
+    for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
+  for (uint32_t n = 0; n < d.batch; ++n) {
+    const float* row = dy + static_cast<size_t>(n) * ldy;
+    for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
+  }
+  uint32_t* x_p = scratch;                                  // [nw][in]: pairs of samples
+  uint32_t* dy_p = x_p + static_cast<size_t>(nw) * d.in;    // [nw][out]
+  uint32_t* dy_w = dy_p + static_cast<size_t>(nw) * d.out;  // [N][ow]: pairs of outputs
+  bf16_pack_row_pairs(x, ldx, d.batch, d.in, x_p, d.in);
+  bf16_pack_row_pairs(dy, ldy, d.batch, d.out, dy_p, d.out);
+  // dW[o][i] (+)= sum_n dy[n][o] x[n][i]: A(o, j) = dy_p[j][o]; C written once, row by row,
+  // its squared norm taken on the way.
+  double sq = 0.0;
+  tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{d.out, d.in, nw, dy_p, 1, d.out, x_p, d.in, dw, d.in},
+                                tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
+  if (grad_sq) *grad_sq += sq;
+  add_squares(db, d.out, grad_sq);
+  if (dx == nullptr) return;
+  // dx[n][i] = sum_o dy[n][o] W[o][i]: A(n, j) = dy_w[n][j], B = W's pair words.
+  bf16_pack_rows(dy, ldy, d.batch, d.out, dy_w, ow);
+  tiles::gemm_bcast<Bf16, 8, 3>(tiles::BcastArgs<Bf16>{d.batch, d.in, ow, dy_w, ow, 1, w_pairs, d.in, dx, ldx},
+                                tiles::Epilogue{});
+}
+
+}  // namespace nn
+}  // namespace sf
+
+#pragma GCC pop_options
+#endif  // SF_NN_BF16
