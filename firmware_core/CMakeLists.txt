@@ -18,9 +18,8 @@ add_library(firmware_core STATIC
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/layers_bf16.cpp
-  src/nn/linear_adam.cpp
-  src/nn/linear_adam_bf16.cpp
   src/nn/optim.cpp
+  src/nn/optim_bf16.cpp
   src/nn/precision.cpp
   src/rl/dqn.cpp
   src/rl/replay.cpp
@@ -43,12 +42,12 @@ endif()
 # Adam loop vectorise its square roots: nothing in slowfeat reads errno.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
 if(NOT CMAKE_CROSSCOMPILING)
   set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
-  # The bf16 kernels (*_bf16.cpp) get AVX512-BF16 from a target pragma whatever the
+  # The bf16 kernels (layers_bf16.cpp, optim_bf16.cpp) get AVX512-BF16 from a target pragma whatever the
   # -march, so that a portable binary still offers bf16 on hosts that have it (checked at run
   # time); GCC's AVX-512 headers need the warning flags there in any case.
   set(slowfeat_nn_sources src/nn/cnn.cpp src/nn/cnn_bf16.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/layers_bf16.cpp
-                          src/nn/linear_adam.cpp src/nn/linear_adam_bf16.cpp src/nn/optim.cpp)
-  set_source_files_properties(src/nn/layers_bf16.cpp src/nn/linear_adam_bf16.cpp
+                          src/nn/optim.cpp src/nn/optim_bf16.cpp)
+  set_source_files_properties(src/nn/layers_bf16.cpp src/nn/optim_bf16.cpp
                               PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(${slowfeat_nn_sources}

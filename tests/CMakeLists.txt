@@ -88,7 +88,7 @@ add_test(NAME app.features.k_above_rank_fails
 set_tests_properties(app.features.k_above_rank_fails PROPERTIES WILL_FAIL TRUE)
 # The Q-network and the DQN learner (docs/network.md).
 slowfeat_test(nn_test
-  SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp nn/bf16_test.cpp nn/linear_adam_test.cpp
+  SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp nn/bf16_test.cpp
   LIBS firmware_core host_io)
 target_include_directories(nn_test PRIVATE nn)
 slowfeat_test(rl_test

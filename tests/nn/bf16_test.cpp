@@ -18,7 +18,6 @@
 #include "slowfeat/nn/bf16.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
-#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/precision.h"
 
@@ -383,59 +382,47 @@ TEST(Bf16, LinearMatchesDoubleReference) {
   EXPECT_NEAR(sq, sq_ref, 1e-5 * sq_ref);
 }
 
-// adam_linear_bf16 (the gradient computed inside the step from the bf16 operands, never
-// stored, the bf16 copies written from the registers) gives the bits of the stored-gradient
-// path: linear_bf16_backward's dW, adam_f32_apply, then the conversion; with the batch in one
-// slice or cut in two, and the rows in two ranges (the task split). 37 rows: a lone last row
-// and remainder tiles; in = 245: a masked tail; batch 12, or 6 + 6 (slices of 3 sample pairs).
-TEST(Bf16, LinearAdamMatchesStoredGradientPath) {
+// The fused pass gives the float32 step's bits and the conversion's words, for one and two
+// tasks. The shape has an odd hidden layer (a lone last row of fc1) and flat = 5 * 7 * 7 =
+// 245 (a masked tail in every 32-column piece of a row).
+TEST(Bf16, FusedAdamStepMatchesFloat32StepAndConversion) {
   SKIP_WITHOUT_BF16();
+  const CnnShape s{3, 60, 4, 6, 5, 31, 2, 9};
+  ASSERT_EQ(s.flat(), 245u);
+  const size_t pf = s.param_floats();
   sf::Pcg32 rng(9);
-  const uint32_t nb = 12, in = 245, out = 37, ldx = 250, ldy = 40;
-  const std::vector<float> x = randn(static_cast<size_t>(nb) * ldx, rng), dy = randn(static_cast<size_t>(nb) * ldy, rng);
-  const std::vector<float> w0 = randn(static_cast<size_t>(out) * in, rng, 0.1f), m0 = randn(w0.size(), rng, 0.01f);
-  std::vector<float> v0(w0.size());
-  for (float& e : v0) e = 1e-3f * std::fabs(rng.normal());
+  std::vector<float> p0(pf), g0 = randn(pf, rng, 0.1f), m0 = randn(pf, rng, 0.01f), v0(pf);
+  sf::nn::cnn_init_params(s, p0.data(), rng);
+  for (float& x : v0) x = 1e-3f * std::fabs(rng.normal());
+  for (int t = 0; t < sf::nn::CnnShape::kTensors; ++t)  // padding stays zero, as in the agent
+    for (size_t i = s.tensor_offset(t) + s.tensor_count(t); i < s.tensor_offset(t + 1); ++i) g0[i] = m0[i] = v0[i] = 0;
   const sf::nn::AdamCoefficients k = sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 7);
-  const float scale = 0.75f;
-  // Stored-gradient path.
-  const sf::nn::LinearDims d{nb, in, out, ldx, ldy};
-  std::vector<uint32_t> scratch(sf::nn::linear_bf16_scratch_words(d, true));
-  std::vector<float> dw(w0.size()), db(out), w = w0, m = m0, v = v0;
-  sf::nn::linear_bf16_backward(d, x.data(), nullptr, dy.data(), dw.data(), db.data(), nullptr, scratch.data(), false,
-                               nullptr);
-  sf::nn::adam_f32_apply(k, scale, w.data(), dw.data(), m.data(), v.data(), w.size(), false);
-  const uint32_t iw = bf16_words(in);
-  std::vector<uint32_t> rows_want(static_cast<size_t>(out) * iw), pairs_want(static_cast<size_t>(bf16_words(out)) * in);
-  sf::nn::bf16_pack_rows(w.data(), in, out, in, rows_want.data(), iw);
-  sf::nn::bf16_pack_row_pairs(w.data(), in, out, in, pairs_want.data(), in);
-  // The squared norm from the Gram matrices of the same operands.
-  double sq_want = 0.0;
-  for (float g : dw) sq_want += static_cast<double>(g) * g;
-
-  for (uint32_t cut : {nb, 6u}) {
-    const sf::nn::LinearBatchSlice parts[2] = {{x.data(), ldx, dy.data(), ldy, cut},
-                                               {x.data() + cut * ldx, ldx, dy.data() + cut * ldy, ldy, nb - cut}};
-    const uint32_t count = cut == nb ? 1 : 2;
-    std::vector<uint32_t> xp[2], yp[2];
-    sf::nn::LinearBf16Slice slices[2];
-    for (uint32_t i = 0; i < count; ++i) {
-      xp[i].resize(static_cast<size_t>(bf16_words(parts[i].rows)) * in);
-      yp[i].resize(static_cast<size_t>(bf16_words(parts[i].rows)) * out);
-      sf::nn::linear_bf16_pack_slice(parts[i], in, out, xp[i].data(), yp[i].data());
-      slices[i] = sf::nn::LinearBf16Slice{xp[i].data(), yp[i].data(), bf16_words(parts[i].rows)};
-    }
-    EXPECT_NEAR(sf::nn::linear_weight_grad_sq_bf16(slices, count, in, out), sq_want, 1e-5 * sq_want);
-    std::vector<float> wf = w0, mf = m0, vf = v0;
-    std::vector<uint32_t> rows(rows_want.size(), 7u), pairs(pairs_want.size(), 7u);
-    for (uint32_t r : {0u, 18u})  // two row ranges [0, 18) and [18, 37)
-      sf::nn::adam_linear_bf16(k, scale, slices, count, in, out, r, r == 0 ? 18 : out, wf.data(), mf.data(), vf.data(),
-                               rows.data(), pairs.data());
-    EXPECT_EQ(wf, w) << count << " slice(s)";
-    EXPECT_EQ(mf, m);
-    EXPECT_EQ(vf, v);
-    EXPECT_EQ(rows, rows_want);
-    EXPECT_EQ(pairs, pairs_want);
+  std::vector<float> p = p0, g = g0, m = m0, v = v0;
+  sf::nn::adam_f32_step_and_clear(sf::nn::AdamConfig{}, 7, 0.75f, p.data(), g.data(), m.data(), v.data(), pf);
+  sf::test::OwnedArena mem(3 * sf::nn::CnnBf16Weights::arena_bytes(s, true));
+  sf::nn::CnnBf16Weights want, got1, got2;
+  ASSERT_TRUE(want.init(s, true, mem.arena).is_ok());
+  ASSERT_TRUE(got1.init(s, true, mem.arena).is_ok());
+  ASSERT_TRUE(got2.init(s, true, mem.arena).is_ok());
+  sf::nn::cnn_bf16_convert(s, p.data(), want);
+  auto same_words = [&](const sf::nn::CnnBf16Weights& a) {
+    bool same = std::memcmp(a.fc1, want.fc1, sf::nn::CnnBf16Weights::fc1_words(s) * 4) == 0 &&
+                std::memcmp(a.fc1_t, want.fc1_t, sf::nn::CnnBf16Weights::fc1_t_words(s) * 4) == 0;
+    for (int l = 0; l < 3; ++l)
+      same = same && std::memcmp(a.conv[l], want.conv[l], sf::nn::CnnBf16Weights::conv_words(s, l) * 4) == 0 &&
+             std::memcmp(a.conv_t[l], want.conv_t[l], sf::nn::CnnBf16Weights::conv_t_words(s, l) * 4) == 0;
+    return same;
+  };
+  for (uint32_t tasks : {1u, 2u}) {
+    std::vector<float> pt = p0, gt = g0, mt = m0, vt = v0;
+    sf::nn::CnnBf16Weights& w = tasks == 1 ? got1 : got2;
+    for (uint32_t t = 0; t < tasks; ++t)
+      sf::nn::adam_f32_step_bf16(k, 0.75f, s, pt.data(), gt.data(), mt.data(), vt.data(), w, t, tasks);
+    EXPECT_EQ(pt, p) << tasks << " task(s)";
+    EXPECT_EQ(mt, m);
+    EXPECT_EQ(vt, v);
+    EXPECT_EQ(gt, std::vector<float>(pf, 0.0f));
+    EXPECT_TRUE(same_words(w)) << tasks << " task(s)";
   }
 }
 

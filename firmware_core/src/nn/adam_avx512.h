@@ -26,45 +26,33 @@ struct AdamLanes {
         scale(_mm512_set1_ps(grad_scale)) {}
 };
 
-// The update of 16 lanes from the unscaled gradient g and the current p, m, v.
-struct AdamUpdate {
-  __m512 p, m, v;
-};
-inline AdamUpdate adam_update(const AdamLanes& k, __m512 g, __m512 p, __m512 m, __m512 v) {
-  const __m512 gs = _mm512_mul_ps(g, k.scale);
-  const __m512 mi = _mm512_fmadd_ps(m, k.b1, _mm512_mul_ps(k.a1, gs));
-  const __m512 vi = _mm512_fmadd_ps(v, k.b2, _mm512_mul_ps(_mm512_mul_ps(k.a2, gs), gs));
-  const __m512 den = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), k.inv_sqrt_bc2, k.eps);
-  return AdamUpdate{_mm512_sub_ps(p, _mm512_div_ps(_mm512_mul_ps(mi, k.step), den)), mi, vi};
-}
-
-// Updates 16 floats at p, m, v with the gradient g (a register); returns the new p.
-inline __m512 adam_lanes(const AdamLanes& k, __m512 g, float* p, float* m, float* v) {
-  const AdamUpdate u = adam_update(k, g, _mm512_loadu_ps(p), _mm512_loadu_ps(m), _mm512_loadu_ps(v));
-  _mm512_storeu_ps(m, u.m);
-  _mm512_storeu_ps(v, u.v);
-  _mm512_storeu_ps(p, u.p);
-  return u.p;
-}
-// The same on the lanes of `mask` only (a row's last partial vector); zero elsewhere.
-inline __m512 adam_lanes_masked(const AdamLanes& k, __m512 g, float* p, float* m, float* v, __mmask16 mask) {
-  const AdamUpdate u = adam_update(k, _mm512_maskz_mov_ps(mask, g), _mm512_maskz_loadu_ps(mask, p),
-                                   _mm512_maskz_loadu_ps(mask, m), _mm512_maskz_loadu_ps(mask, v));
-  _mm512_mask_storeu_ps(m, mask, u.m);
-  _mm512_mask_storeu_ps(v, mask, u.v);
-  _mm512_mask_storeu_ps(p, mask, u.p);
-  return u.p;
-}
-
-// From a gradient in memory (zeroed at `clear` unless it is nullptr).
+// Updates 16 floats at p, m, v from g (and zeroes them at `clear` unless it is nullptr);
+// returns the new p.
 inline __m512 adam_lanes(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear) {
-  const __m512 pn = adam_lanes(k, _mm512_loadu_ps(g), p, m, v);
+  const __m512 gs = _mm512_mul_ps(_mm512_loadu_ps(g), k.scale);
+  const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m), k.b1, _mm512_mul_ps(k.a1, gs));
+  const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v), k.b2, _mm512_mul_ps(_mm512_mul_ps(k.a2, gs), gs));
+  const __m512 den = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), k.inv_sqrt_bc2, k.eps);
+  const __m512 pn = _mm512_sub_ps(_mm512_loadu_ps(p), _mm512_div_ps(_mm512_mul_ps(mi, k.step), den));
+  _mm512_storeu_ps(m, mi);
+  _mm512_storeu_ps(v, vi);
+  _mm512_storeu_ps(p, pn);
   if (clear) _mm512_storeu_ps(clear, _mm512_setzero_ps());
   return pn;
 }
+
+// The same on the lanes of `mask` only (a row's last partial vector); zero elsewhere.
+// Masked stores are slow on some CPUs (Zen), hence two functions, not one with a mask.
 inline __m512 adam_lanes_masked(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear,
                                 __mmask16 mask) {
-  const __m512 pn = adam_lanes_masked(k, _mm512_maskz_loadu_ps(mask, g), p, m, v, mask);
+  const __m512 gs = _mm512_mul_ps(_mm512_maskz_loadu_ps(mask, g), k.scale);
+  const __m512 mi = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, m), k.b1, _mm512_mul_ps(k.a1, gs));
+  const __m512 vi = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, v), k.b2, _mm512_mul_ps(_mm512_mul_ps(k.a2, gs), gs));
+  const __m512 den = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), k.inv_sqrt_bc2, k.eps);
+  const __m512 pn = _mm512_sub_ps(_mm512_maskz_loadu_ps(mask, p), _mm512_div_ps(_mm512_mul_ps(mi, k.step), den));
+  _mm512_mask_storeu_ps(m, mask, mi);
+  _mm512_mask_storeu_ps(v, mask, vi);
+  _mm512_mask_storeu_ps(p, mask, pn);
   if (clear) _mm512_mask_storeu_ps(clear, mask, _mm512_setzero_ps());
   return pn;
 }

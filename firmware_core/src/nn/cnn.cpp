@@ -155,7 +155,7 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
 }
 
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate, double* grad_sq, bool fc1_weight) {
+                  bool accumulate, double* grad_sq) {
   const uint32_t ld = s.head_in();
   // Squared norms per layer, added in a fixed order (the padding between tensors is zero).
   double sq[5] = {};
@@ -165,8 +165,8 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
                       want ? &sq[4] : nullptr);
   cnn_hidden_backward(s, n, ws.z, ws.dz);
   linear_f32_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6), ws.dz,
-                      fc1_weight ? cnn_tensor(s, grads, 6) : nullptr, cnn_tensor(s, grads, 7), ws.dflat, ws.gemm,
-                      accumulate, want ? &sq[3] : nullptr);
+                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate,
+                      want ? &sq[3] : nullptr);
   cnn_unflatten(s, n, ws.dflat, ws.dact[2]);
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);

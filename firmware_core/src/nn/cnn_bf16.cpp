@@ -38,14 +38,13 @@ Status CnnBf16Scratch::init(const CnnShape& s, uint32_t batch, bool learning, Ar
 
 #if SF_NN_BF16
 
-void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w, bool with_fc1) {
+void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w) {
   for (int l = 0; l < 3; ++l) {
     const float* t = cnn_tensor(s, params, 2 * l);
     const uint32_t k = s.conv_in(l) * 9u, o = s.conv_out(l);
     bf16_pack_rows(t, k, o, k, w.conv[l], bf16_words(k));
     if (w.backward) bf16_pack_row_pairs(t, k, o, k, w.conv_t[l], k);
   }
-  if (!with_fc1) return;
   const float* fc1 = cnn_tensor(s, params, 6);
   bf16_pack_rows(fc1, s.flat(), s.hidden, s.flat(), w.fc1, bf16_words(s.flat()));
   if (w.backward) bf16_pack_row_pairs(fc1, s.flat(), s.hidden, s.flat(), w.fc1_t, s.flat());
@@ -78,7 +77,7 @@ void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weigh
 }
 
 void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
-                       CnnBf16Scratch& scratch, float* grads, bool accumulate, double* grad_sq, bool fc1_weight) {
+                       CnnBf16Scratch& scratch, float* grads, bool accumulate, double* grad_sq) {
   const uint32_t ld = s.head_in();
   double sq[5] = {};
   double* const want = grad_sq ? sq : nullptr;
@@ -86,9 +85,8 @@ void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weig
                       cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate,
                       want ? &sq[4] : nullptr);
   cnn_hidden_backward(s, n, ws.z, ws.dz);
-  linear_bf16_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1_t, ws.dz,
-                       fc1_weight ? cnn_tensor(s, grads, 6) : nullptr, cnn_tensor(s, grads, 7), ws.dflat, scratch.words,
-                       accumulate, want ? &sq[3] : nullptr);
+  linear_bf16_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1_t, ws.dz, cnn_tensor(s, grads, 6),
+                       cnn_tensor(s, grads, 7), ws.dflat, scratch.words, accumulate, want ? &sq[3] : nullptr);
   cnn_unflatten(s, n, ws.dflat, ws.dact[2]);
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);

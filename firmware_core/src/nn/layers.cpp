@@ -429,10 +429,8 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
   // DQN's Adam zeroes gradients as it reads them).
   (void)s;
   double sq = 0.0;
-  if (dw)
-    tiles::gemm_bcast<tiles::F32, 4, 6>(
-        tiles::BcastArgs<tiles::F32>{d.out, d.in, d.batch, dy, 1, ldy, x, ldx, dw, d.in},
-        tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
+  tiles::gemm_bcast<tiles::F32, 4, 6>(tiles::BcastArgs<tiles::F32>{d.out, d.in, d.batch, dy, 1, ldy, x, ldx, dw, d.in},
+                                       tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
   if (grad_sq) *grad_sq += sq;
   add_squares(db, d.out, grad_sq);
   if (dx == nullptr) return;
@@ -441,10 +439,8 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
                                        tiles::Epilogue{});
 #else
   // dW (in x out) = x (in x N) * dy^T (N x out).
-  if (dw) {
-    gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
-    add_squares(dw, static_cast<size_t>(d.in) * d.out, grad_sq);
-  }
+  gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
+  add_squares(dw, static_cast<size_t>(d.in) * d.out, grad_sq);
   add_squares(db, d.out, grad_sq);
   if (dx == nullptr) return;
   // dx (in x N) = W (in x out) * dy (out x N)

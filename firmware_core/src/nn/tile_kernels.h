@@ -72,11 +72,17 @@ struct BcastArgs {
   size_t ldc;
 };
 
-// acc[r][v] += sum_s A(r, s) * B[s][16 v ..] for one R x 16V tile: `a` points at the tile's
-// first row of A, `b` at its first column of B; the last vector of a row uses `last`.
 template <class Op, int R, int V>
-inline void bcast_accumulate(__m512 (&acc)[R][V], const typename Op::Word* a, size_t a_row, size_t a_step,
-                             const typename Op::Word* b, size_t ldb, uint32_t steps, __mmask16 last) {
+void bcast_tile(const BcastArgs<Op>& g, const Epilogue& e, uint32_t r0, uint32_t c0, __mmask16 last) {
+  __m512 acc[R][V];
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r)
+#pragma GCC unroll 8
+    for (int v = 0; v < V; ++v) acc[r][v] = _mm512_setzero_ps();
+  const typename Op::Word* a = g.a + r0 * g.a_row;
+  const typename Op::Word* b = g.b + c0;
+  const size_t a_row = g.a_row, a_step = g.a_step, ldb = g.ldb;
+  const uint32_t steps = g.steps;
   for (uint32_t s = 0; s < steps; ++s) {
     __m512 bv[V];
 #pragma GCC unroll 8
@@ -95,83 +101,60 @@ inline void bcast_accumulate(__m512 (&acc)[R][V], const typename Op::Word* a, si
     a += a_step;
     b += ldb;
   }
+  const bool relu = e.relu, accumulate = e.accumulate, want_sq = e.sq != nullptr;
+  __m512 sq = _mm512_setzero_ps();
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+    float* c = g.c + static_cast<size_t>(r0 + r) * g.ldc + c0;
+    const __m512 bias = e.row_bias ? _mm512_set1_ps(e.row_bias[r0 + r]) : _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int v = 0; v < V; ++v) {
+      const __mmask16 m = v + 1 < V ? static_cast<__mmask16>(0xffffu) : last;
+      __m512 x = _mm512_add_ps(acc[r][v], bias);
+      if (relu) x = _mm512_max_ps(x, _mm512_setzero_ps());
+      if (accumulate) x = _mm512_add_ps(x, _mm512_maskz_loadu_ps(m, c + 16 * v));
+      // (A masked store only where needed: they are slow on some CPUs, Zen among them.)
+      if (m == 0xffff)
+        _mm512_storeu_ps(c + 16 * v, x);
+      else
+        _mm512_mask_storeu_ps(c + 16 * v, m, x);
+      if (want_sq) sq = _mm512_fmadd_ps(_mm512_maskz_mov_ps(m, x), _mm512_maskz_mov_ps(m, x), sq);
+    }
+  }
+  if (want_sq) *e.sq += static_cast<double>(_mm512_reduce_add_ps(sq));
 }
 
-template <int R, int V>
-inline void zero_tile(__m512 (&acc)[R][V]) {
-#pragma GCC unroll 8
-  for (int r = 0; r < R; ++r)
-#pragma GCC unroll 8
-    for (int v = 0; v < V; ++v) acc[r][v] = _mm512_setzero_ps();
-}
-
-// Runs tile.template run<r, v>(r0, c0, last) over a rows x cols grid of R x 16V tiles (the
-// remainders with the smaller r and v, the last vector of a row masked by `last`): column
-// tile by column tile (a B panel stays in cache while every row tile passes over it), or
-// with `rows_outer` row tile by row tile (C in address order; for a short reduction over a
-// large C, such as fc1's dW).
-template <int R, int V, class Tile>
-void tile_dispatch(int r, int v, const Tile& t, uint32_t r0, uint32_t c0, __mmask16 last) {
+// Runtime (rows, vectors) of a remainder tile -> the instantiation.
+template <class Op, int R, int V>
+void bcast_dispatch(int r, int v, const BcastArgs<Op>& g, const Epilogue& e, uint32_t r0, uint32_t c0, __mmask16 last) {
   if constexpr (R > 1) {
-    if (r < R) return tile_dispatch<R - 1, V>(r, v, t, r0, c0, last);
+    if (r < R) return bcast_dispatch<Op, R - 1, V>(r, v, g, e, r0, c0, last);
   }
   if constexpr (V > 1) {
-    if (v < V) return tile_dispatch<R, V - 1>(r, v, t, r0, c0, last);
+    if (v < V) return bcast_dispatch<Op, R, V - 1>(r, v, g, e, r0, c0, last);
   }
-  t.template run<R, V>(r0, c0, last);
+  bcast_tile<Op, R, V>(g, e, r0, c0, last);
 }
 
-template <int R, int V, class Tile>
-void for_each_tile(uint32_t rows, uint32_t cols, bool rows_outer, const Tile& t) {
-  auto one = [&](uint32_t r0, uint32_t c0) {
-    const uint32_t left = cols - c0;
-    const int nv = left >= 16u * V ? V : static_cast<int>((left + 15) / 16);
-    const __mmask16 last = lane_mask(left - 16u * (nv - 1));
-    const int nr = rows - r0 >= static_cast<uint32_t>(R) ? R : static_cast<int>(rows - r0);
-    tile_dispatch<R, V>(nr, nv, t, r0, c0, last);
-  };
-  if (rows_outer) {
-    for (uint32_t r0 = 0; r0 < rows; r0 += R)
-      for (uint32_t c0 = 0; c0 < cols; c0 += 16 * V) one(r0, c0);
-  } else {
-    for (uint32_t c0 = 0; c0 < cols; c0 += 16 * V)
-      for (uint32_t r0 = 0; r0 < rows; r0 += R) one(r0, c0);
-  }
-}
-
-// The broadcast-form product with the Epilogue above.
-template <class Op>
-struct StoreTile {
-  const BcastArgs<Op>& g;
-  const Epilogue& e;
-  template <int R, int V>
-  void run(uint32_t r0, uint32_t c0, __mmask16 last) const {
-    __m512 acc[R][V];
-    zero_tile(acc);
-    bcast_accumulate<Op, R, V>(acc, g.a + r0 * g.a_row, g.a_row, g.a_step, g.b + c0, g.ldb, g.steps, last);
-    const bool relu = e.relu, accumulate = e.accumulate, want_sq = e.sq != nullptr;
-    __m512 sq = _mm512_setzero_ps();
-#pragma GCC unroll 8
-    for (int r = 0; r < R; ++r) {
-      float* c = g.c + static_cast<size_t>(r0 + r) * g.ldc + c0;
-      const __m512 bias = e.row_bias ? _mm512_set1_ps(e.row_bias[r0 + r]) : _mm512_setzero_ps();
-#pragma GCC unroll 8
-      for (int v = 0; v < V; ++v) {
-        const __mmask16 m = v + 1 < V ? static_cast<__mmask16>(0xffffu) : last;
-        __m512 x = _mm512_add_ps(acc[r][v], bias);
-        if (relu) x = _mm512_max_ps(x, _mm512_setzero_ps());
-        if (accumulate) x = _mm512_add_ps(x, _mm512_maskz_loadu_ps(m, c + 16 * v));
-        _mm512_mask_storeu_ps(c + 16 * v, m, x);
-        if (want_sq) sq = _mm512_fmadd_ps(_mm512_maskz_mov_ps(m, x), _mm512_maskz_mov_ps(m, x), sq);
-      }
-    }
-    if (want_sq) *e.sq += static_cast<double>(_mm512_reduce_add_ps(sq));
-  }
-};
-
+// The whole product. Column tile by column tile (the B panel of steps x 16V words stays in
+// cache while every row tile passes over it), or with `rows_outer` row tile by row tile (C
+// is written in address order; for a short reduction over a large C, such as fc1's dW).
 template <class Op, int R, int V>
 void gemm_bcast(const BcastArgs<Op>& g, const Epilogue& e, bool rows_outer = false) {
-  for_each_tile<R, V>(g.rows, g.cols, rows_outer, StoreTile<Op>{g, e});
+  auto tile = [&](uint32_t r0, uint32_t c0) {
+    const uint32_t left = g.cols - c0;
+    const int nv = left >= 16u * V ? V : static_cast<int>((left + 15) / 16);
+    const __mmask16 last = lane_mask(left - 16u * (nv - 1));
+    const int nr = g.rows - r0 >= static_cast<uint32_t>(R) ? R : static_cast<int>(g.rows - r0);
+    bcast_dispatch<Op, R, V>(nr, nv, g, e, r0, c0, last);
+  };
+  if (rows_outer) {
+    for (uint32_t r0 = 0; r0 < g.rows; r0 += R)
+      for (uint32_t c0 = 0; c0 < g.cols; c0 += 16 * V) tile(r0, c0);
+  } else {
+    for (uint32_t c0 = 0; c0 < g.cols; c0 += 16 * V)
+      for (uint32_t r0 = 0; r0 < g.rows; r0 += R) tile(r0, c0);
+  }
 }
 
 template <class Op>

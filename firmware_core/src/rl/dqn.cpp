@@ -64,12 +64,7 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     std::memset(tasks_[t].grads, 0, pf * sizeof(float));
     SF_RETURN_IF_ERROR(tasks_[t].learn.init(shape, b, true, arena, keeps_im2col(config)));
     SF_RETURN_IF_ERROR(tasks_[t].act.init(shape, b, false, arena));
-    if (bf16) {
-      SF_RETURN_IF_ERROR(tasks_[t].bf16.init(shape, b, true, arena));
-      tasks_[t].fc1_x = arena.allocate_array<uint32_t>(fc1_x_words(shape, config)).data();
-      tasks_[t].fc1_dy = arena.allocate_array<uint32_t>(fc1_dy_words(shape, config)).data();
-      if (!tasks_[t].fc1_x || !tasks_[t].fc1_dy) return Status(StatusCode::kOutOfMemory, "dqn: arena too small");
-    }
+    if (bf16) SF_RETURN_IF_ERROR(tasks_[t].bf16.init(shape, b, true, arena));
   }
   if (bf16) {
     SF_RETURN_IF_ERROR(online_bf16_.init(shape, true, arena));
@@ -195,103 +190,46 @@ void DqnAgent::train_rows(uint32_t t) {
   }
   task.loss = loss;
   // Accumulate into the gradient block, which Adam (task 0) and the reduction (others) leave
-  // zeroed; fc1's weight gradient is left out: Adam computes it from ws.flat and ws.dz as it
-  // applies it (run_adam), so the 8 MB gradient is never written. With one task the block is
-  // then the whole rest of the gradient, and its norm comes from the backward's kernels.
+  // zeroed. With one task the block is then the whole gradient, and its norm comes from the
+  // backward's kernels as they write it (no pass over the 8.5 MB block).
   double* const sq = config_.tasks == 1 ? &task.grad_sq : nullptr;
 #if SF_NN_BF16
-  if (bf16) {
-    nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq, false);
-    nn::linear_bf16_pack_slice(fc1_slice(t), shape_.flat(), shape_.hidden, task.fc1_x, task.fc1_dy);
-    return;
-  }
+  if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
 #endif
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, false);
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq);
 }
 
-// Task t's rows of the batch as fc1 sees them: its input (the flattened conv3 output) and its
-// output gradient (after the ReLU mask).
-nn::LinearBatchSlice DqnAgent::fc1_slice(uint32_t t) const {
-  const uint32_t b = per_task(config_), row0 = t * b;
-  const uint32_t n = row0 + b <= config_.batch ? b : config_.batch - row0;
-  return nn::LinearBatchSlice{tasks_[t].learn.flat, shape_.flat(), tasks_[t].learn.dz, shape_.head_in(), n};
-}
-
-// Sums the task gradients into tasks_[0].grads over this task's share of the block (all but
-// fc1's weight, which is never stored), and the share's squared norm; task 0 adds fc1's
-// weight gradient's squared norm from the batch's Gram matrices (linear_adam.h).
+// Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
+// share's squared norm.
 void DqnAgent::run_reduce(void* self, uint32_t t) {
   DqnAgent& a = *static_cast<DqnAgent*>(self);
-  const size_t fc1_begin = a.shape_.tensor_offset(6), fc1_end = a.shape_.tensor_offset(7);
-  double sq = 0.0;
-  for (int part = 0; part < 2; ++part) {
-    const size_t lo = part == 0 ? 0 : fc1_end, hi = part == 0 ? fc1_begin : a.shape_.param_floats();
-    size_t begin, end;
-    share(hi - lo, t, a.config_.tasks, begin, end);
-    float* g = a.tasks_[0].grads + lo;
-    for (uint32_t other = 1; other < a.config_.tasks; ++other) {
-      float* h = a.tasks_[other].grads + lo;
-      for (size_t i = begin; i < end; ++i) {
-        g[i] += h[i];
-        h[i] = 0.0f;
-      }
+  size_t begin, end;
+  share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
+  float* g = a.tasks_[0].grads;
+  for (uint32_t other = 1; other < a.config_.tasks; ++other) {
+    float* h = a.tasks_[other].grads;
+    for (size_t i = begin; i < end; ++i) {
+      g[i] += h[i];
+      h[i] = 0.0f;
     }
-    const float norm = nn::grad_norm_f32(g + begin, end - begin);
-    sq += static_cast<double>(norm) * norm;
   }
-  if (t == 0) sq += a.fc1_grad_sq();
-  a.partial_norm_[t] = sq;
+  const float norm = nn::grad_norm_f32(g + begin, end - begin);
+  a.partial_norm_[t] = static_cast<double>(norm) * norm;
 }
 
-// ||dW_fc1||^2 of the whole batch (every task's slice), from the operands of its product.
-double DqnAgent::fc1_grad_sq() const {
-  const uint32_t tasks = config_.tasks;
-#if SF_NN_BF16
-  if (config_.precision == nn::Precision::kBf16) {
-    nn::LinearBf16Slice slices[2];
-    for (uint32_t t = 0; t < tasks; ++t)
-      slices[t] = nn::LinearBf16Slice{tasks_[t].fc1_x, tasks_[t].fc1_dy, nn::bf16_words(fc1_slice(t).rows)};
-    return nn::linear_weight_grad_sq_bf16(slices, tasks, shape_.flat(), shape_.hidden);
-  }
-#endif
-  const nn::LinearBatchSlice slices[2] = {fc1_slice(0), tasks > 1 ? fc1_slice(1) : fc1_slice(0)};
-  return nn::linear_weight_grad_sq(slices, tasks, shape_.flat(), shape_.hidden);
-}
-
-// Adam: task t updates its share of the block but fc1's weight, from the summed gradient, and
-// its share of fc1's rows with their gradient computed on the way (adam_linear_*); in bf16
-// the bf16 copy of the updated weights is written in the same passes.
 void DqnAgent::run_adam(void* self, uint32_t t) {
   DqnAgent& a = *static_cast<DqnAgent*>(self);
-  const nn::CnnShape& s = a.shape_;
-  const uint32_t tasks = a.config_.tasks;
   const nn::AdamCoefficients k = nn::AdamCoefficients::at(a.config_.adam, a.adam_t_);
-  const size_t fc1_begin = s.tensor_offset(6), fc1_end = s.tensor_offset(7);
-  for (int part = 0; part < 2; ++part) {
-    const size_t lo = part == 0 ? 0 : fc1_end, hi = part == 0 ? fc1_begin : s.param_floats();
-    size_t begin, end;
-    share(hi - lo, t, tasks, begin, end);
-    nn::adam_f32_apply(k, a.grad_scale_, a.online_ + lo + begin, a.tasks_[0].grads + lo + begin,
-                       a.adam_m_ + lo + begin, a.adam_v_ + lo + begin, end - begin, true);
-  }
-  // fc1's rows split at an even row (the bf16 copy pairs rows).
-  const uint32_t half = ((s.hidden + 1) / 2 + 1) / 2 * 2;
-  const uint32_t row0 = tasks == 1 || t == 0 ? 0 : half, row1 = tasks == 1 || t == 1 ? s.hidden : half;
-  float* w = a.online_ + fc1_begin;
-  float* m = a.adam_m_ + fc1_begin;
-  float* v = a.adam_v_ + fc1_begin;
 #if SF_NN_BF16
-  if (a.config_.precision == nn::Precision::kBf16) {
-    nn::LinearBf16Slice slices[2];
-    for (uint32_t i = 0; i < tasks; ++i)
-      slices[i] = nn::LinearBf16Slice{a.tasks_[i].fc1_x, a.tasks_[i].fc1_dy, nn::bf16_words(a.fc1_slice(i).rows)};
-    nn::adam_linear_bf16(k, a.grad_scale_, slices, tasks, s.flat(), s.hidden, row0, row1, w, m, v,
-                         a.online_bf16_.fc1, a.online_bf16_.fc1_t);
-    return;
-  }
+  // bf16: the same update, and the bf16 copy of the new weights written in the same pass.
+  if (a.config_.precision == nn::Precision::kBf16)
+    return nn::adam_f32_step_bf16(k, a.grad_scale_, a.shape_, a.online_, a.tasks_[0].grads, a.adam_m_, a.adam_v_,
+                                  a.online_bf16_, t, a.config_.tasks);
 #endif
-  const nn::LinearBatchSlice slices[2] = {a.fc1_slice(0), tasks > 1 ? a.fc1_slice(1) : a.fc1_slice(0)};
-  nn::adam_linear_f32(k, a.grad_scale_, slices, tasks, s.flat(), s.hidden, row0, row1, w, m, v);
+  size_t begin, end;
+  share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
+  nn::adam_f32_apply(k, a.grad_scale_, a.online_ + begin, a.tasks_[0].grads + begin, a.adam_m_ + begin,
+                     a.adam_v_ + begin, end - begin, true);
 }
 
 float DqnAgent::train_step() {
@@ -317,7 +255,7 @@ float DqnAgent::train_step() {
   parallel_->run(&DqnAgent::run_task, this, tasks);
   double sq = 0.0, loss = 0.0;
   if (tasks == 1) {
-    sq = tasks_[0].grad_sq + fc1_grad_sq();
+    sq = tasks_[0].grad_sq;
   } else {
     parallel_->run(&DqnAgent::run_reduce, this, tasks);
     for (uint32_t t = 0; t < tasks; ++t) sq += partial_norm_[t];
@@ -327,10 +265,6 @@ float DqnAgent::train_step() {
   grad_scale_ = config_.grad_clip_norm > 0.0f ? nn::clip_scale(last_grad_norm_, config_.grad_clip_norm) : 1.0f;
   ++adam_t_;
   parallel_->run(&DqnAgent::run_adam, this, tasks);
-#if SF_NN_BF16
-  // The small tensors' bf16 copies, from their updated values (fc1's came with its update).
-  if (config_.precision == nn::Precision::kBf16) nn::cnn_bf16_convert(shape_, online_, online_bf16_, false);
-#endif
   ++grad_steps_;
   last_loss_ = static_cast<float>(loss / config_.batch);
   return last_loss_;

@@ -134,10 +134,8 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
 // Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
 // overwritten, or added to with `accumulate`. With `grad_sq`, *grad_sq receives the squared
 // L2 norm of the resulting block, taken as the kernels write it (no extra pass over it).
-// Without `fc1_weight`, fc1's weight gradient is neither computed nor written (nor in
-// grad_sq): the caller applies it from ws.flat and ws.dz (slowfeat/nn/linear_adam.h).
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate = false, double* grad_sq = nullptr, bool fc1_weight = true);
+                  bool accumulate = false, double* grad_sq = nullptr);
 
 }  // namespace nn
 }  // namespace sf

@@ -14,6 +14,7 @@
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/bf16.h"
 #include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/optim.h"
 
 namespace sf {
 namespace nn {
@@ -72,19 +73,25 @@ struct CnnBf16Scratch {
 
 #if SF_NN_BF16
 
-// The bf16 copy of the weights in `params` (every tensor `w` holds; the convolutions only
-// without `with_fc1`, for a step whose fc1 copy comes from adam_linear_bf16).
-void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w, bool with_fc1 = true);
+// The bf16 copy of the weights in `params` (every tensor `w` holds).
+void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w);
 // Copies the tensors both hold (the forward ones at least) from `from` to `to`.
 void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights& to);
 
 // As cnn_forward / cnn_backward, the conv and fc1 products in bf16 from `w`; `params` gives
-// the biases and fc2. Backward needs `w.backward`; grad_sq and fc1_weight as in cnn_backward.
+// the biases and fc2. Backward needs `w.backward`; grad_sq as in cnn_backward.
 void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, const float* extra,
                       CnnWorkspace& ws, CnnBf16Scratch& scratch);
 void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
-                       CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr,
-                       bool fc1_weight = true);
+                       CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr);
+
+// One Adam step over the parameter block (bit-identical to adam_f32_step_and_clear, grads
+// zeroed) that writes the bf16 copy `w` of the updated weights in the same pass: fc1 is
+// updated two rows at a time, a few hundred columns at a time, and each piece is converted
+// while it is in L1; the small tensors are converted after their update. Task `task` of
+// `tasks` (1 or 2) takes its share of fc1's row pairs; task 0 also takes the other tensors.
+void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnShape& s, float* params, float* grads,
+                        float* m, float* v, CnnBf16Weights& w, uint32_t task = 0, uint32_t tasks = 1);
 
 #endif  // SF_NN_BF16
 

@@ -74,9 +74,8 @@ struct LinearDims {
 
 // y = x W^T + b
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y, GemmScratch& s);
-// dw = dy^T x (when dw != nullptr), db = sum_n dy (added to with `accumulate`), and dx = dy W
-// when dx != nullptr. With `grad_sq`, the squared L2 norm of the resulting dw and db is added
-// to *grad_sq.
+// dw = dy^T x, db = sum_n dy (added to with `accumulate`), and dx = dy W when dx != nullptr.
+// With `grad_sq`, the squared L2 norm of the resulting dw and db is added to *grad_sq.
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
                          float* dx, GemmScratch& s, bool accumulate = false, double* grad_sq = nullptr);
 

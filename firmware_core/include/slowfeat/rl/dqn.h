@@ -15,7 +15,6 @@
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
-#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/precision.h"
 #include "slowfeat/nn/parallel.h"
@@ -56,20 +55,11 @@ class DqnAgent {
   static constexpr size_t learner_param_bytes(const nn::CnnShape& s, const DqnConfig& c) {
     return (4 + static_cast<size_t>(c.tasks)) * Arena::worst_case_bytes(s.param_bytes());
   }
-  // Train path in bf16: each task's bf16 scratch and fc1 operands (pair words of its samples,
-  // read by the Adam step), the bf16 copies of the online (forward and backward layouts) and
-  // target (forward) weights.
-  static constexpr size_t fc1_x_words(const nn::CnnShape& s, const DqnConfig& c) {
-    return static_cast<size_t>(nn::bf16_words(per_task(c))) * s.flat();
-  }
-  static constexpr size_t fc1_dy_words(const nn::CnnShape& s, const DqnConfig& c) {
-    return static_cast<size_t>(nn::bf16_words(per_task(c))) * s.hidden;
-  }
+  // Train path in bf16: each task's bf16 scratch, the bf16 copies of the online (forward and
+  // backward layouts) and target (forward) weights.
   static constexpr size_t bf16_bytes(const nn::CnnShape& s, const DqnConfig& c) {
     return c.precision == nn::Precision::kBf16
-               ? c.tasks * (nn::CnnBf16Scratch::arena_bytes(s, per_task(c), true) +
-                            Arena::worst_case_bytes(fc1_x_words(s, c) * 4) +
-                            Arena::worst_case_bytes(fc1_dy_words(s, c) * 4)) +
+               ? c.tasks * nn::CnnBf16Scratch::arena_bytes(s, per_task(c), true) +
                      nn::CnnBf16Weights::arena_bytes(s, true) + nn::CnnBf16Weights::arena_bytes(s, false)
                : 0;
   }
@@ -155,8 +145,6 @@ class DqnAgent {
     nn::CnnWorkspace learn;
     nn::CnnWorkspace act;
     nn::CnnBf16Scratch bf16;  // precision bf16 only
-    uint32_t* fc1_x = nullptr;   // bf16: fc1's operands of this task's samples (pair words)
-    uint32_t* fc1_dy = nullptr;
     float* grads = nullptr;
     double loss = 0.0;
     double grad_sq = 0.0;     // one task: the gradient's squared norm, from the backward
@@ -169,8 +157,6 @@ class DqnAgent {
   static void run_reduce(void* self, uint32_t task);
   static void run_adam(void* self, uint32_t task);
   void train_rows(uint32_t task);
-  nn::LinearBatchSlice fc1_slice(uint32_t task) const;
-  double fc1_grad_sq() const;
 
   nn::CnnShape shape_{};
   DqnConfig config_{};
