@@ -15,16 +15,24 @@ target_compile_options(slowfeat_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                        -Wnon-virtual-dtor -Wcast-qual $<$<BOOL:${SLOWFEAT_WERROR}>:-Werror>)
 
 if(CMAKE_CROSSCOMPILING)
-  # Controller build: firmware_core and the board images only.
-  set(SLOWFEAT_EIGEN_INCLUDE /usr/include/eigen3 CACHE PATH "Eigen 3.4 headers for the controller build")
+  # Controller build: firmware_core and the board images only. Eigen is header-only and the
+  # same for every target, so its package config may come from the build machine.
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE CMAKE_FIND_ROOT_PATH_BOTH)
   enable_testing()
   add_subdirectory(firmware_core)
+  include(cmake/package.cmake)
+  add_subdirectory(tests/package)
   return()
 endif()
 
 if(SLOWFEAT_NATIVE)
   add_compile_options(-march=native)
 endif()
+# The Python module (python/) links the static libraries into a shared object, which needs
+# position-independent code; without semantic interposition GCC still inlines and
+# specialises within a library as it does for the executables' default -fPIE.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(box2d REQUIRED)
@@ -39,5 +47,8 @@ find_package(benchmark REQUIRED)
 enable_testing()
 add_subdirectory(firmware_core)
 add_subdirectory(host_sim)
+add_subdirectory(python)
 add_subdirectory(tests)
 add_subdirectory(bench)
+include(cmake/package.cmake)
+add_subdirectory(tests/package)

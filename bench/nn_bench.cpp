@@ -64,6 +64,7 @@ void train_step(benchmark::State& state, sf::nn::Precision precision) {
   c.tasks = tasks;
   c.precision = precision;
   c.learning_starts = 1u << 30;  // observe() only fills the buffer; the loop calls train_step()
+  c.epsilon_decay_steps = 1000;
   sf::host::ThreadPool pool(tasks);
   std::vector<uint8_t> mem(sf::rl::DqnAgent::arena_bytes(kShape, c) + 64);
   sf::Arena arena(mem.data(), mem.size());

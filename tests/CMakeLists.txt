@@ -34,7 +34,7 @@ set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: 
 # host_sim: the planar UR10 twin.
 slowfeat_test(sim_test
   SOURCES sim/ur10_kinematics_test.cpp sim/geometry_test.cpp sim/config_test.cpp
-          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp
+          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp sim/tip_motion_test.cpp
   LIBS host_sim)
 slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
 add_test(NAME app.render_writes_frames
@@ -114,3 +114,29 @@ add_test(NAME app.net.forward_rejects_float_frames
 set_tests_properties(app.net.forward_rejects_float_frames PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.net.info COMMAND slowfeat net info)
 set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")
+# The batched twin behind slowfeat.TwinVecEnv (python/): episodes, workers, autoreset.
+slowfeat_test(vec_env_test SOURCES sim/vec_env_test.cpp LIBS host_sim host_net)
+
+# The experiment stages: settings, evaluator and protocol, trainer (resume, refusal, learning).
+slowfeat_test(experiment_test
+  SOURCES experiment/settings_test.cpp experiment/evaluator_test.cpp experiment/trainer_test.cpp
+          experiment/statistics_test.cpp
+  LIBS host_experiment)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)
+endif()
+# `slowfeat train` / `evaluate` from outside: SIGKILL / SIGINT + resume equal an uninterrupted
+# run, the protocol's files, a hand-checked scripted result; and every refusal.
+add_test(NAME app.train_evaluate_end_to_end
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/train_evaluate_e2e.py
+                 $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_e2e)
+add_test(NAME app.train_evaluate_refusals
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/cli_refusals.py
+                 $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_refusals)
+set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 600)
+# The whole experiment on a tiny profile: run, invariants, SIGKILL + resume identical,
+# frozen parts frozen, refusals.
+add_test(NAME app.run_pipeline_end_to_end
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/pipeline_e2e.py $<TARGET_FILE:slowfeat>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/experiment/tiny_profile.json ${CMAKE_CURRENT_BINARY_DIR}/app_pipeline)
+set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace sf {
 namespace app {
@@ -22,12 +23,23 @@ struct ExitStatus {
   int code = 0;
 };
 
+// A settings file given on the command line: unreadable -> std::runtime_error (exit 1),
+// not JSON -> UsageError (exit 2), both naming the file.
+nlohmann::json read_config_file(const std::string& path);
+
 void add_info_command(CLI::App& app, ExitStatus& exit);
 void add_selftest_command(CLI::App& app, ExitStatus& exit);
 void add_render_command(CLI::App& app, ExitStatus& exit);
 void add_rollout_command(CLI::App& app, ExitStatus& exit);
 void add_features_command(CLI::App& app, ExitStatus& exit);
 void add_net_command(CLI::App& app, ExitStatus& exit);
+void add_train_command(CLI::App& app, ExitStatus& exit);
+void add_evaluate_command(CLI::App& app, ExitStatus& exit);
+void add_collect_command(CLI::App& app, ExitStatus& exit);
+void add_run_command(CLI::App& app, ExitStatus& exit);
+void add_plan_command(CLI::App& app, ExitStatus& exit);
+void add_analyze_command(CLI::App& app, ExitStatus& exit);
+void add_report_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf
