@@ -73,6 +73,28 @@ TEST(Settings, DifferingKeysListsEveryChange) {
                   .empty());
 }
 
+TEST(Settings, PrecisionReachesTheLearnerAndOldRunsStayFp32) {
+  TrainConfig c;
+  sf::experiment::Settings s = sf::experiment::settings_of(c);
+  EXPECT_EQ(c.resolved_dqn().precision, sf::nn::Precision::kF32);
+  EXPECT_NE(error_of([&] { s.apply_assignment("dqn.precision=fp16", "--set"); })
+                .find("dqn.precision = 'fp16' is not one of fp32 | bf16"),
+            std::string::npos);
+  s.apply_assignment("dqn.precision=bf16", "--set");
+  EXPECT_EQ(c.resolved_dqn().precision, sf::nn::Precision::kBf16);
+  const nlohmann::json j = sf::experiment::to_json(c);
+  EXPECT_EQ(j["dqn"]["precision"], "bf16");
+  EXPECT_EQ(sf::experiment::train_config_from_json(j, "run.json").resolved_dqn().precision, sf::nn::Precision::kBf16);
+  // bf16 is a different job; a run.json written before the key existed is the fp32 one.
+  TrainConfig fp32;
+  nlohmann::json old = sf::experiment::to_json(fp32);
+  old["dqn"].erase("precision");
+  EXPECT_TRUE(sf::experiment::differing_keys(sf::experiment::identity_of(old),
+                                             sf::experiment::identity_of(sf::experiment::to_json(fp32)))
+                  .empty());
+  EXPECT_FALSE(sf::experiment::differing_keys(sf::experiment::identity_of(old), sf::experiment::identity_of(j)).empty());
+}
+
 TEST(Seeds, DerivationIsStatelessAndSeparatesPurposes) {
   using sf::experiment::derive_seed;
   using sf::experiment::Purpose;

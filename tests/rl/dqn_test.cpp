@@ -339,4 +339,92 @@ TEST(Dqn, TwoTasksAreDeterministicAndAgreeWithOne) {
   EXPECT_LT(sf::test::rel_err(results[2].data(), results[0].data(), results[0].size()), 1e-3);
 }
 
+// bf16 precision (slowfeat/nn/precision.h): the checkpoint records the precision, a bf16 run
+// resumes bit for bit, the float32 state of a checkpoint resumes in either precision, and a
+// split step stays deterministic. Skipped on hosts without AVX512-BF16.
+TEST(Dqn, PrecisionRoundTripsThroughCheckpointsAndResumesAcross) {
+  const sf::Status supported = sf::nn::precision_supported(sf::nn::Precision::kBf16);
+  if (!supported.is_ok()) GTEST_SKIP() << supported.message();
+  DqnConfig c16 = small_config();
+  c16.learning_starts = 50;
+  c16.target_update_every = 37;
+  c16.replay_capacity = 300;
+  c16.precision = sf::nn::Precision::kBf16;
+  DqnConfig c32 = c16;
+  c32.precision = sf::nn::Precision::kF32;
+  const sf::nn::CnnShape s = kTinyCnn;
+  Learner a(s, c16, 5);
+  Corridor env;
+  sf::Pcg32 env_rng(9);
+  bool in_ep = false;
+  run(a.agent, env, env_rng, 120, in_ep);
+  while (in_ep) run(a.agent, env, env_rng, 1, in_ep);
+  ASSERT_GT(a.agent.grad_steps(), 0u);
+  const std::vector<uint8_t> blob16 = save(a.agent, true);
+  const sf::Span<const uint8_t> span16(blob16.data(), blob16.size());
+  const std::vector<float> online_at_save(a.agent.online(), a.agent.online() + s.param_floats());
+  const sf::Pcg32State env_state = env_rng.state();
+  const sf::Result<sf::nn::Precision> p16 = DqnAgent::saved_precision(span16);
+  ASSERT_TRUE(p16.is_ok());
+  EXPECT_EQ(p16.value(), sf::nn::Precision::kBf16);
+
+  // bf16 -> bf16: bit-identical continuation.
+  run(a.agent, env, env_rng, 80, in_ep);
+  Learner b(s, c16, 777);
+  ASSERT_TRUE(b.agent.load(span16).is_ok());
+  sf::Pcg32 env_rng2(0);
+  env_rng2.set_state(env_state);
+  bool in_ep2 = false;
+  run(b.agent, env, env_rng2, 80, in_ep2);
+  EXPECT_EQ(a.agent.grad_steps(), b.agent.grad_steps());
+  EXPECT_EQ(0, std::memcmp(a.agent.online(), b.agent.online(), s.param_bytes()));
+  EXPECT_EQ(save(a.agent, true), save(b.agent, true));
+
+  // bf16 checkpoint -> fp32 learner: the same float32 state, then it trains on in fp32 (close
+  // to the bf16 continuation, not equal to it) and its own checkpoints say fp32.
+  Learner f(s, c32, 777);
+  ASSERT_TRUE(f.agent.load(span16).is_ok());
+  EXPECT_EQ(0, std::memcmp(f.agent.online(), online_at_save.data(), s.param_bytes()));
+  sf::Pcg32 env_rng3(0);
+  env_rng3.set_state(env_state);
+  bool in_ep3 = false;
+  run(f.agent, env, env_rng3, 80, in_ep3);
+  EXPECT_EQ(f.agent.grad_steps(), a.agent.grad_steps());
+  EXPECT_NE(0, std::memcmp(f.agent.online(), a.agent.online(), s.param_bytes()));
+  EXPECT_LT(sf::test::rel_err(f.agent.online(), a.agent.online(), s.param_floats()), 5e-2);
+  const std::vector<uint8_t> blob32 = save(f.agent, false);
+  const sf::Result<sf::nn::Precision> p32 = DqnAgent::saved_precision(sf::Span<const uint8_t>(blob32.data(), blob32.size()));
+  ASSERT_TRUE(p32.is_ok());
+  EXPECT_EQ(p32.value(), sf::nn::Precision::kF32);
+
+  // fp32 checkpoint -> bf16 learner: loads the same float32 state.
+  Learner g(s, c16, 778);
+  ASSERT_TRUE(g.agent.load(sf::Span<const uint8_t>(blob32.data(), blob32.size())).is_ok());
+  EXPECT_EQ(0, std::memcmp(g.agent.online(), f.agent.online(), s.param_bytes()));
+  EXPECT_EQ(g.agent.config().precision, sf::nn::Precision::kBf16);
+}
+
+TEST(Dqn, Bf16TwoTasksAreDeterministic) {
+  const sf::Status supported = sf::nn::precision_supported(sf::nn::Precision::kBf16);
+  if (!supported.is_ok()) GTEST_SKIP() << supported.message();
+  DqnConfig c = small_config();
+  c.learning_starts = 40;
+  c.replay_capacity = 200;
+  c.precision = sf::nn::Precision::kBf16;
+  c.tasks = 2;
+  const sf::nn::CnnShape s = kTinyCnn;
+  sf::host::ThreadPool pool(2);
+  std::vector<float> results[2];
+  for (int run_i = 0; run_i < 2; ++run_i) {
+    Learner l(s, c, 3, &pool);
+    Corridor env;
+    sf::Pcg32 env_rng(4);
+    bool in_ep = false;
+    run(l.agent, env, env_rng, 60, in_ep);
+    EXPECT_GT(l.agent.grad_steps(), 10u);
+    results[run_i].assign(l.agent.online(), l.agent.online() + s.param_floats());
+  }
+  EXPECT_EQ(0, std::memcmp(results[0].data(), results[1].data(), results[0].size() * sizeof(float)));
+}
+
 }  // namespace

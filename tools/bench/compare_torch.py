@@ -3,6 +3,13 @@
 PyTorch in one invocation, and prints a table of medians and ratios.
 
     /usr/bin/python3 tools/bench/compare_torch.py [--bench build/host/bench/nn_bench] [--reps 7]
+        [--threads 1,2] [--clock wall|cpu]
+
+--clock cpu times both sides by the CPU time of the timed process instead of the wall
+clock: on a machine where other jobs share the core, wall times include the waits of
+being descheduled (see tools/bench/README.md). The DQN train step is also run with PyTorch's
+own bf16 path (forward + backward under torch.autocast("cpu", dtype=torch.bfloat16), the
+loss, clipping and Adam in float32, as ours) against our DqnConfig::precision = bf16.
 
 The PyTorch peer is set up at its best (see tools/bench/README.md): OpenBLAS (pthread
 build, through LD_LIBRARY_PATH in the peer's own process), OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE
@@ -25,7 +32,7 @@ MACS = 4903424  # paper CNN, per frame (CnnShape::macs_per_frame)
 CONV1_MACS = 32 * 32 * 16 * 27
 
 
-def peer(threads, reps):
+def peer(threads, reps, clock):
     """Runs inside a child process with the peer's environment (torch threads = `threads`)."""
     import torch
     import torch.nn as tnn
@@ -47,15 +54,17 @@ def peer(threads, reps):
     def batch_input(n):
         return frames[:n].permute(0, 3, 1, 2).float().div_(255.0)
 
+    now = time.process_time if clock == "cpu" else time.perf_counter
+
     def timeit(fn, inner):
         for _ in range(3):
             fn()
         out = []
         for _ in range(reps):
-            t0 = time.perf_counter()
+            t0 = now()
             for _ in range(inner):
                 fn()
-            out.append((time.perf_counter() - t0) / inner * 1e3)
+            out.append((now() - t0) / inner * 1e3)
         return statistics.median(out)
 
     res = {}
@@ -80,15 +89,21 @@ def peer(threads, reps):
     not_done = (torch.rand(32) > 0.1).float()
     s, s2 = batch_input(32), frames[32:64].permute(0, 3, 1, 2).float().div_(255.0)
 
-    def train_step():
-        with torch.no_grad():
-            y = rewards + 0.99 * not_done * target(s2).max(1).values
-        q = online(s).gather(1, actions[:, None])[:, 0]
+    def gradients(bf16):
+        # bf16: PyTorch's mixed precision (autocast runs the convolutions and linear layers in
+        # bf16 from bf16 copies of the float32 weights); Q-values, loss and targets in float32.
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            with torch.no_grad():
+                y = rewards + 0.99 * not_done * target(s2).float().max(1).values
+            q = online(s).float().gather(1, actions[:, None])[:, 0]
         loss = tnn.functional.smooth_l1_loss(q, y)
         for p in params:
             p.grad = None
         loss.backward()
         torch.nn.utils.clip_grad_norm_(params, 10.0)
+
+    def train_step(bf16=False):
+        gradients(bf16)
         state["t"] += 1
         t = state["t"]
         bc1, bc2 = 1 - 0.9 ** t, 1 - 0.999 ** t
@@ -102,13 +117,17 @@ def peer(threads, reps):
                 p.addcdiv_(mi, di, value=-1e-3 / bc1)
 
     res["train32"] = timeit(train_step, 3)
+    res["train32_bf16"] = timeit(lambda: train_step(True), 3)
+    # Without Adam (the issue's first measurement of autocast): forward + backward + clip.
+    res["grad32"] = timeit(lambda: gradients(False), 3)
+    res["grad32_bf16"] = timeit(lambda: gradients(True), 3)
     res["blas"] = [f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')} threads={i.get('num_threads')}"
                    for i in threadpool_info() if i.get("user_api") == "blas"]
     res["torch"] = torch.__version__
     return res
 
 
-def run_peer_once(torch_threads, blas_threads, reps):
+def run_peer_once(torch_threads, blas_threads, reps, clock):
     env = dict(os.environ)
     env.pop("OPENBLAS_CORETYPE", None)
     env.pop("OPENBLAS_L2_SIZE", None)
@@ -116,30 +135,34 @@ def run_peer_once(torch_threads, blas_threads, reps):
     env["OPENBLAS_NUM_THREADS"] = str(blas_threads)
     env["OMP_NUM_THREADS"] = str(torch_threads)
     env["OMP_WAIT_POLICY"] = "PASSIVE"
-    out = subprocess.run([sys.executable, __file__, "--peer", str(torch_threads), "--reps", str(reps)], env=env,
-                         check=True, capture_output=True, text=True).stdout
+    out = subprocess.run([sys.executable, __file__, "--peer", str(torch_threads), "--reps", str(reps), "--clock", clock],
+                         env=env, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
-def run_peer(threads, reps):
+def run_peer(threads, reps, clock):
     """1 thread: torch and OpenBLAS at 1. 2 threads: torch's OpenMP threads and OpenBLAS's
     pthreads fight when both use 2 cores, so the best of (2, 1), (1, 2) and (2, 2) counts."""
     if threads == 1:
-        return run_peer_once(1, 1, reps)
-    runs = [run_peer_once(t, b, reps) for t, b in ((2, 1), (1, 2), (2, 2))]
+        return run_peer_once(1, 1, reps, clock)
+    runs = [run_peer_once(t, b, reps, clock) for t, b in ((2, 1), (1, 2), (2, 2))]
     best = dict(runs[0])
-    for key in ("forward1", "forward32", "train32"):
+    for key in ("forward1", "forward32", "train32", "train32_bf16", "grad32", "grad32_bf16"):
         best[key] = min(r[key] for r in runs)
     return best
 
 
-def run_ours(bench, reps):
+def run_ours(bench, reps, clock):
     out = subprocess.run([bench, f"--benchmark_repetitions={reps}", "--benchmark_report_aggregates_only=true",
-                          "--benchmark_format=json"], check=True, capture_output=True, text=True).stdout
+                          "--benchmark_filter=Forward|TrainStep", "--benchmark_format=json"], check=True,
+                         capture_output=True, text=True).stdout
     res = {}
     for b in json.loads(out)["benchmarks"]:
-        if b.get("aggregate_name") == "median":
-            res[b["run_name"]] = b["real_time"]  # ms (the benchmarks use kMillisecond)
+        if b.get("aggregate_name") == "median" and not b.get("error_occurred"):
+            # ms (the benchmarks use kMillisecond); cpu_time is the calling thread's
+            res[b["run_name"]] = b["cpu_time" if clock == "cpu" else "real_time"]
+        elif b.get("error_occurred"):
+            print(f"{b['run_name']}: skipped: {b.get('error_message')}")
     return res
 
 
@@ -147,34 +170,53 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bench", default=os.path.join(ROOT, "build", "host", "bench", "nn_bench"))
     ap.add_argument("--reps", type=int, default=7)
+    ap.add_argument("--threads", default="1,2", help="thread counts to run, e.g. 1 or 1,2")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     ap.add_argument("--peer", type=int, default=0, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.peer:
-        print(json.dumps(peer(args.peer, args.reps)))
+        print(json.dumps(peer(args.peer, args.reps, args.clock)))
         return
-    ours = run_ours(args.bench, args.reps)
-    p1, p2 = run_peer(1, args.reps), run_peer(2, args.reps)
-    print(f"PyTorch {p1['torch']}, BLAS: {'; '.join(p1['blas']) or 'none found'}")
+    threads = [int(t) for t in args.threads.split(",")]
+    ours = run_ours(args.bench, args.reps, args.clock)
+    peers = {t: run_peer(t, args.reps, args.clock) for t in threads}
+    p1 = peers[threads[0]]
+    print(f"PyTorch {p1['torch']}, BLAS: {'; '.join(p1['blas']) or 'none found'}; clock: {args.clock}")
     fwd = 2.0 * MACS
     train = 32 * (2 * fwd + 2.0 * (2 * MACS - CONV1_MACS))
-    rows = [
-        ("forward, batch 1 (torch: best of frozen/eager)", "BM_Forward/1/real_time", p1["forward1"], fwd),
-        ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", p1["forward32"], 32 * fwd),
-        ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", p1["train32"], train),
-        ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", p2["train32"], train),
-    ]
-    print(f"{'operation':42s} {'ours ms':>9s} {'torch ms':>9s} {'speed-up':>9s} {'our GFLOP/s':>12s} {'torch GFLOP/s':>14s}")
+    rows = []
+    if 1 in peers:
+        p = peers[1]
+        rows += [
+            ("forward, batch 1 (torch: best of frozen/eager)", "BM_Forward/1/real_time", p["forward1"], fwd),
+            ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", p["forward32"], 32 * fwd),
+            ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", p["train32"], train),
+            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/1/real_time", p["train32"], train),
+            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/1/real_time", p["train32_bf16"], train),
+        ]
+    if 2 in peers:
+        p = peers[2]
+        rows += [
+            ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", p["train32"], train),
+            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/2/real_time", p["train32"], train),
+            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/2/real_time", p["train32_bf16"], train),
+        ]
+    print(f"{'operation':48s} {'ours ms':>9s} {'torch ms':>9s} {'speed-up':>9s} {'our GFLOP/s':>12s} {'torch GFLOP/s':>14s}")
     for name, key, theirs, flops in rows:
         mine = ours.get(key)
         if mine is None:
-            print(f"{name:42s} (missing {key})")
+            print(f"{name:48s} (missing {key})")
             continue
-        print(f"{name:42s} {mine:9.3f} {theirs:9.3f} {theirs / mine:8.2f}x {flops / mine * 1e-6:12.1f} "
+        print(f"{name:48s} {mine:9.3f} {theirs:9.3f} {theirs / mine:8.2f}x {flops / mine * 1e-6:12.1f} "
               f"{flops / theirs * 1e-6:14.1f}")
-    if "BM_TrainStep/2/real_time" in ours:
+    for t, p in peers.items():
+        print(f"torch, {t} thread(s), without Adam (forward + backward + clip): fp32 {p['grad32']:.3f} ms, "
+              f"autocast bf16 {p['grad32_bf16']:.3f} ms ({p['grad32'] / p['grad32_bf16']:.2f}x); with Adam: "
+              f"fp32 {p['train32']:.3f} ms, autocast bf16 {p['train32_bf16']:.3f} ms")
+    if 1 in peers and 2 in peers and "BM_TrainStep/2/real_time" in ours:
         print(f"our 2-thread speed-up over 1 thread: "
               f"{ours['BM_TrainStep/1/real_time'] / ours['BM_TrainStep/2/real_time']:.2f}x; torch: "
-              f"{p1['train32'] / p2['train32']:.2f}x")
+              f"{peers[1]['train32'] / peers[2]['train32']:.2f}x")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,8 @@
 
 #include <cstring>
 
+#include "slowfeat/nn/layers.h"
+
 namespace sf {
 namespace nn {
 
@@ -60,17 +62,32 @@ void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights
 }
 
 void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, const float* extra,
-                      CnnWorkspace& ws, CnnBf16Scratch& scratch) {
+                      CnnWorkspace& ws, CnnBf16Scratch& scratch, bool fc1_f32) {
+  // conv1 always in float32: its inputs k/255 are not bf16 numbers (8 significant bits), and
+  // rounding them and the weights moves pre-activations near 0 across the ReLU, which
+  // changes which units pass gradient in every layer below it. Measured on the golden
+  // batches (Bf16Golden): with conv1 in bf16 the worst per-tensor gradient cosine is 0.995;
+  // the conv1 product is 9% of the forward's MACs.
   const float* in = ws.x0;
   for (int l = 0; l < 3; ++l) {
-    conv2d_bf16_forward(conv_dims(s, l, n), in, w.conv[l], cnn_tensor(s, params, 2 * l + 1), ws.block, scratch.words,
-                        ws.act[l], true);
+    const Conv2dDims d = conv_dims(s, l, n);
+    if (l == 0) {
+      conv2d_f32_forward(d, in, cnn_tensor(s, params, 0), cnn_tensor(s, params, 1), ws.col[0], ws.block, ws.act[0],
+                         ws.gemm, true);
+    } else {
+      conv2d_bf16_forward(d, in, w.conv[l], cnn_tensor(s, params, 2 * l + 1), ws.block, scratch.words, ws.act[l], true);
+    }
     in = ws.act[l];
   }
   cnn_flatten(s, n, ws.act[2], ws.flat);
   const uint32_t ld = s.head_in();
-  linear_bf16_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1, cnn_tensor(s, params, 7), ws.z,
-                      scratch.words);
+  if (fc1_f32) {
+    linear_f32_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6),
+                       cnn_tensor(s, params, 7), ws.z, ws.gemm);
+  } else {
+    linear_bf16_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1, cnn_tensor(s, params, 7), ws.z,
+                        scratch.words);
+  }
   cnn_hidden_forward(s, n, extra, ws.z);
   linear_f32_forward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), cnn_tensor(s, params, 9),
                      ws.q, ws.gemm);

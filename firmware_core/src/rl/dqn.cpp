@@ -162,12 +162,16 @@ void DqnAgent::train_rows(uint32_t t) {
   const float* ex = k ? extras_ + static_cast<size_t>(row0) * k : nullptr;
   const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
   const bool bf16 = config_.precision == nn::Precision::kBf16;
-  // The network passes of this precision (bf16: conv and fc1 products from the bf16 copies).
-  auto forward = [&](const float* params, const nn::CnnBf16Weights& w, const float* extra, nn::CnnWorkspace& ws) {
+  // The network passes of this precision (bf16: conv and fc1 products from the bf16 copies;
+  // `grad_pass`: the pass the gradient is taken through, with fc1 in float32, cnn_bf16.h).
+  auto forward = [&](const float* params, const nn::CnnBf16Weights& w, const float* extra, nn::CnnWorkspace& ws,
+                     bool grad_pass) {
 #if SF_NN_BF16
-    if (bf16) return nn::cnn_forward_bf16(shape_, params, w, n, extra, ws, task.bf16);
+    if (bf16) return nn::cnn_forward_bf16(shape_, params, w, n, extra, ws, task.bf16, grad_pass);
 #else
     (void)w;
+    (void)grad_pass;
+    (void)bf16;
 #endif
     nn::cnn_forward(shape_, params, n, extra, ws);
   };
@@ -176,10 +180,10 @@ void DqnAgent::train_rows(uint32_t t) {
   // termination (truncated transitions do bootstrap).
   nn::cnn_load_frames(shape_, next_frames_ + row0, n, task.act.x0);
   if (config_.double_dqn) {
-    forward(online_, online_bf16_, next_ex, task.act);
+    forward(online_, online_bf16_, next_ex, task.act, false);
     for (uint32_t i = 0; i < n; ++i) best_[row0 + i] = argmax(task.act.q + static_cast<size_t>(i) * a_n, a_n);
   }
-  forward(target_, target_bf16_, next_ex, task.act);
+  forward(target_, target_bf16_, next_ex, task.act, false);
   for (uint32_t i = 0; i < n; ++i) {
     const float* q = task.act.q + static_cast<size_t>(i) * a_n;
     const float next = q[config_.double_dqn ? best_[row0 + i] : argmax(q, a_n)];
@@ -187,7 +191,7 @@ void DqnAgent::train_rows(uint32_t t) {
   }
   // Online forward; Huber loss on the taken action's Q, averaged over the whole batch.
   nn::cnn_load_frames(shape_, frames_ + row0, n, task.learn.x0);
-  forward(online_, online_bf16_, ex, task.learn);
+  forward(online_, online_bf16_, ex, task.learn, true);
   std::memset(task.learn.dq, 0, sizeof(float) * n * a_n);
   double loss = 0.0;
   for (uint32_t i = 0; i < n; ++i) {

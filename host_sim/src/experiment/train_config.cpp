@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "slowfeat/nn/precision.h"
 #include "slowfeat/sim/task.h"
 
 namespace sf {
@@ -33,6 +34,8 @@ rl::DqnConfig TrainConfig::resolved_dqn() const {
   rl::DqnConfig c = dqn;
   c.epsilon_decay_steps = epsilon_decay_steps();
   c.tasks = threads;
+  if (!nn::parse_precision(precision.c_str(), c.precision))
+    throw std::invalid_argument("dqn.precision = '" + precision + "' is not fp32 or bf16");
   return c;
 }
 
@@ -67,6 +70,8 @@ Settings settings_of(TrainConfig& c, const std::string& p) {
   s.add(p + "dqn.eval_epsilon", &d.eval_epsilon, 0.0, 1.0, "exploration of the evaluated policy");
   s.add(p + "dqn.double_dqn", &d.double_dqn, "double DQN targets");
   s.add(p + "dqn.n_step", &d.n_step, 1, 100, "n-step returns (1 = one-step DQN)");
+  s.add(p + "dqn.precision", &c.precision, {"fp32", "bf16"},
+        "train-step products: fp32, or bf16 with float32 master weights (AVX512-BF16 hosts; results differ)");
   EvaluationSettings& e = c.evaluation;
   s.add(p + "evaluation.validation_results", &e.validation_results, 1, 1000, "validation results per checkpoint");
   s.add(p + "evaluation.test_results", &e.test_results, 1, 1000, "test results per checkpoint");
@@ -115,6 +120,9 @@ TrainConfig train_config_from_json(const nlohmann::json& value, const std::strin
 nlohmann::json identity_of(const nlohmann::json& resolved) {
   nlohmann::json id = resolved;
   id.erase("evaluation");
+  // Runs written before dqn.precision existed are fp32 runs: absent and "fp32" are one job.
+  if (id.contains("dqn") && id["dqn"].is_object() && id["dqn"].value("precision", "fp32") == "fp32")
+    id["dqn"].erase("precision");
   return id;
 }
 

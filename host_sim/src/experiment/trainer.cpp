@@ -107,6 +107,9 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   const sim::Task task = config.task_enum();
   const rl::DqnConfig dqn = config.resolved_dqn();
   const nlohmann::json resolved = to_json(absolute);
+  // bf16 needs AVX512-BF16 on this host: refuse before the run directory is touched.
+  const Status supported = nn::precision_supported(dqn.precision);
+  if (!supported.is_ok()) throw std::invalid_argument("settings: dqn.precision = " + config.precision + ": " + supported.message());
 
   // A new run checks its transfer inputs before it creates anything.
   TransferInputs inputs;

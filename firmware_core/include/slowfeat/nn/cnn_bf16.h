@@ -80,8 +80,13 @@ void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights
 
 // As cnn_forward / cnn_backward, the conv and fc1 products in bf16 from `w`; `params` gives
 // the biases and fc2. Backward needs `w.backward`; grad_sq as in cnn_backward.
+// The forward keeps conv1 in float32 (its k/255 inputs are not bf16 numbers), and fc1 too
+// when `fc1_f32`: the pass whose gradient is taken (the online forward) sets it, because
+// fc1's bf16 rounding flips hidden ReLUs near 0 and with them whole rows of the gradient
+// (Bf16Golden measures both effects); the target pass, whose error reaches the gradient
+// only through the targets' values, leaves it off.
 void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, const float* extra,
-                      CnnWorkspace& ws, CnnBf16Scratch& scratch);
+                      CnnWorkspace& ws, CnnBf16Scratch& scratch, bool fc1_f32 = false);
 void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
                        CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr);
 

@@ -39,6 +39,7 @@ struct TrainConfig {
   uint64_t config_seed = 2026;      // the task's configuration sets (train, validation, test)
   std::string network = "paper";    // paper | compact
   uint32_t threads = 1;             // tasks of one train step (results depend on it)
+  std::string precision = "fp32";   // dqn.precision: fp32 | bf16 (slowfeat/nn/precision.h)
   uint32_t checkpoint_every = 500;  // model checkpoints (evaluated by the protocol)
   uint32_t resume_every = 100;      // full learner state incl. replay, for resume
   rl::DqnConfig dqn = default_dqn();
