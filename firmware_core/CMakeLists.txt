@@ -17,6 +17,13 @@ add_library(firmware_core STATIC
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/optim.cpp
+  src/quant/kernels.cpp
+  src/quant/kernels_arm_dsp.cpp
+  src/quant/kernels_avx512.cpp
+  src/quant/model.cpp
+  src/quant/policy_runner.cpp
+  src/quant/quantize.cpp
+  src/quant/requant.cpp
   src/rl/dqn.cpp
   src/rl/replay.cpp
 )
@@ -47,6 +54,10 @@ if(NOT CMAKE_CROSSCOMPILING)
                                 src/features/projection.cpp
                                 PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized"
                                            COMPILE_DEFINITIONS "Eigen=sf_features_Eigen")
+    # The int8 host fast path (AVX-512 VNNI) is compiled for the same instruction set; the
+    # portable int8 path stays baseline so that it is what any host build runs.
+    set_source_files_properties(src/quant/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                                "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized;-Wno-uninitialized")
   endif()
 endif()
 

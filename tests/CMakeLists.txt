@@ -114,3 +114,8 @@ add_test(NAME app.net.forward_rejects_float_frames
 set_tests_properties(app.net.forward_rejects_float_frames PROPERTIES WILL_FAIL TRUE)
 add_test(NAME app.net.info COMMAND slowfeat net info)
 set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")
+# int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
+slowfeat_test(quant_test
+  SOURCES quant/kernels_test.cpp
+  LIBS firmware_core)
+target_include_directories(quant_test PRIVATE quant)

@@ -1,0 +1,257 @@
+// The Cortex-M4/M7 DSP-extension path of the int8 kernels (compiled only when the compiler
+// defines __ARM_FEATURE_DSP, e.g. -mcpu=cortex-m7). The multiply-accumulates are SMLAD: two
+// signed 16 x 16-bit products added to a 32-bit accumulator in one instruction.
+//
+// Operands reach SMLAD as pairs of int16 lanes. SXTB16 sign-extends bytes 0 and 2 of a word,
+// SXTB16 ROR 8 bytes 1 and 3, so a word of four int8 weights (w0 w1 w2 w3) becomes the pairs
+// (w0, w2) and (w1, w3). The activations are widened once into the same lane order:
+// SXTAB16(-zp, x) = (x0 - zp, x2 - zp), SXTAB16(-zp, x ROR 8) = (x1 - zp, x3 - zp), so neither
+// side needs the halfword re-packing (PKHBT) that a natural-order column would cost.
+//  - conv2d_s8: a partial im2col of two output pixels at a time (kConvDspColumns int16 columns),
+//    then a 2 x 2 block (two output channels of two pixels): per group of four inputs one LDRD
+//    brings the weights of both channels (k4-interleaved layout), four SXTB16 widen them and
+//    eight SMLAD use each widened pair twice.
+//  - fully_connected_s8: the input is widened once into int16 scratch; blocks of four outputs
+//    (two LDRDs of adjacent weights per input group), eight SXTB16 and eight SMLAD per group.
+// The accumulators are exact, then requantize() (requant.h) rounds as on every other path.
+#include "kernels_impl.h"
+
+#if defined(__ARM_FEATURE_DSP)
+
+#include <arm_acle.h>
+
+#include <cstring>
+
+namespace sf {
+namespace quant {
+namespace detail {
+
+namespace {
+
+inline uint32_t sxtb16(uint32_t v) { return __sxtb16(v); }
+inline uint32_t sxtb16_ror8(uint32_t v) {
+  uint32_t r;
+  __asm__("sxtb16 %0, %1, ror #8" : "=r"(r) : "r"(v));
+  return r;
+}
+inline uint32_t sxtab16_ror8(uint32_t acc, uint32_t v) {
+  uint32_t r;
+  __asm__("sxtab16 %0, %1, %2, ror #8" : "=r"(r) : "r"(acc), "r"(v));
+  return r;
+}
+inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) { return __smlad(a, b, acc); }
+
+inline uint32_t load_u32(const void* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);  // unaligned loads are fine on the M4/M7 (LDR)
+  return v;
+}
+
+// The two int16 lane words of four int8 values minus the zero point (packed in `offset`).
+inline void widen4(uint32_t x, uint32_t offset, uint32_t* out) {
+  out[0] = __sxtab16(offset, x);
+  out[1] = sxtab16_ror8(offset, x);
+}
+
+// One im2col column of output pixel (oy, ox) in SMLAD lane order: for every group of four
+// inputs, the words (x0, x2) and (x1, x3), input zero point subtracted; padding is 0.
+void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_t ox, uint32_t offset,
+                  int8_t zp, uint32_t* col) {
+  const uint32_t ic = d.in_c, k = d.k(), kp = d.k_padded();
+  const int32_t iy0 = static_cast<int32_t>(oy * d.stride) - static_cast<int32_t>(d.pad);
+  const int32_t ix0 = static_cast<int32_t>(ox * d.stride) - static_cast<int32_t>(d.pad);
+  if ((ic & 3u) == 0) {
+    // Every tap is a whole number of groups: widen straight from the input.
+    uint32_t* c = col;
+    for (uint32_t kh = 0; kh < d.kernel; ++kh) {
+      const int32_t iy = iy0 + static_cast<int32_t>(kh);
+      const bool row_in = iy >= 0 && iy < static_cast<int32_t>(d.in_h);
+      for (uint32_t kw = 0; kw < d.kernel; ++kw) {
+        const int32_t ix = ix0 + static_cast<int32_t>(kw);
+        if (!row_in || ix < 0 || ix >= static_cast<int32_t>(d.in_w)) {
+          std::memset(c, 0, static_cast<size_t>(ic) * 2);
+        } else {
+          const int8_t* src = input + (static_cast<size_t>(iy) * d.in_w + static_cast<uint32_t>(ix)) * ic;
+          for (uint32_t ci = 0; ci < ic; ci += 4, c += 2) widen4(load_u32(src + ci), offset, c);
+          continue;
+        }
+        c += ic / 2;
+      }
+    }
+    return;
+  }
+  // Channel counts that split groups across taps (the RGB input: 3): gather the int8 values
+  // into the upper half of the column's bytes first, then widen in place from the front (group
+  // g is read at byte kp + 4g before bytes [8g, 8g + 8) are written: never ahead of a read).
+  int8_t* gather = reinterpret_cast<int8_t*>(col) + kp;
+  int8_t* g = gather;
+  for (uint32_t kh = 0; kh < d.kernel; ++kh) {
+    const int32_t iy = iy0 + static_cast<int32_t>(kh);
+    const bool row_in = iy >= 0 && iy < static_cast<int32_t>(d.in_h);
+    const int8_t* row = input + static_cast<size_t>(row_in ? iy : 0) * d.in_w * ic;
+    if (row_in && ix0 >= 0 && ix0 + static_cast<int32_t>(d.kernel) <= static_cast<int32_t>(d.in_w)) {
+      std::memcpy(g, row + static_cast<size_t>(ix0) * ic, static_cast<size_t>(d.kernel) * ic);  // one kh row
+      g += d.kernel * ic;
+      continue;
+    }
+    for (uint32_t kw = 0; kw < d.kernel; ++kw) {
+      const int32_t ix = ix0 + static_cast<int32_t>(kw);
+      if (!row_in || ix < 0 || ix >= static_cast<int32_t>(d.in_w)) {
+        for (uint32_t ci = 0; ci < ic; ++ci) g[ci] = zp;
+      } else {
+        const int8_t* src = row + static_cast<size_t>(ix) * ic;
+        for (uint32_t ci = 0; ci < ic; ++ci) g[ci] = src[ci];
+      }
+      g += ic;
+    }
+  }
+  for (uint32_t i = k; i < kp; ++i) gather[i] = zp;  // padded inputs (their weights are 0)
+  for (uint32_t i = 0; i < kp; i += 4) widen4(load_u32(gather + i), offset, col + i / 2);
+}
+
+inline uint32_t pack_offset(int32_t zp) {
+  const uint32_t o = static_cast<uint16_t>(static_cast<int16_t>(-zp));
+  return o | (o << 16);
+}
+
+// Two output channels (o, o + 1) of two pixels: acc[row][pixel].
+inline void mac_2x2(const int8_t* w, uint32_t w_stride, const uint32_t* c0, const uint32_t* c1, uint32_t groups,
+                    int32_t acc[2][2]) {
+  int32_t a00 = acc[0][0], a01 = acc[0][1], a10 = acc[1][0], a11 = acc[1][1];
+  for (uint32_t g = 0; g < groups; ++g) {
+    const uint32_t wa = load_u32(w), wb = load_u32(w + 4);
+    w += w_stride;
+    const uint32_t x00 = c0[0], x01 = c0[1], x10 = c1[0], x11 = c1[1];
+    c0 += 2;
+    c1 += 2;
+    uint32_t lo = sxtb16(wa), hi = sxtb16_ror8(wa);
+    a00 = smlad(lo, x00, a00);
+    a00 = smlad(hi, x01, a00);
+    a01 = smlad(lo, x10, a01);
+    a01 = smlad(hi, x11, a01);
+    lo = sxtb16(wb);
+    hi = sxtb16_ror8(wb);
+    a10 = smlad(lo, x00, a10);
+    a10 = smlad(hi, x01, a10);
+    a11 = smlad(lo, x10, a11);
+    a11 = smlad(hi, x11, a11);
+  }
+  acc[0][0] = a00, acc[0][1] = a01, acc[1][0] = a10, acc[1][1] = a11;
+}
+
+// One output channel of one or two pixels.
+inline void mac_1xn(const int8_t* w, uint32_t w_stride, const uint32_t* c0, const uint32_t* c1, uint32_t groups,
+                    int32_t* a0, int32_t* a1) {
+  int32_t s0 = *a0, s1 = a1 ? *a1 : 0;
+  for (uint32_t g = 0; g < groups; ++g) {
+    const uint32_t wa = load_u32(w);
+    w += w_stride;
+    const uint32_t lo = sxtb16(wa), hi = sxtb16_ror8(wa);
+    s0 = smlad(lo, c0[2 * g], s0);
+    s0 = smlad(hi, c0[2 * g + 1], s0);
+    if (c1) {
+      s1 = smlad(lo, c1[2 * g], s1);
+      s1 = smlad(hi, c1[2 * g + 1], s1);
+    }
+  }
+  *a0 = s0;
+  if (a1) *a1 = s1;
+}
+
+}  // namespace
+
+void conv2d_s8_arm_dsp(const ConvS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
+                       const int8_t* weights, const int32_t* bias, int8_t* output, void* scratch, RowOrder order) {
+  const uint32_t oh = d.out_h(), ow = d.out_w(), oc = d.out_c, kp = d.k_padded(), groups = kp / 4;
+  const uint32_t w_stride = oc * 4;
+  uint32_t* col0 = static_cast<uint32_t*>(scratch);
+  uint32_t* col1 = col0 + kp / 2;
+  const uint32_t offset = pack_offset(p.input_zero_point);
+  const int8_t zp = static_cast<int8_t>(p.input_zero_point);
+  for (uint32_t i = 0; i < oh; ++i) {
+    const uint32_t oy = row_at(order, oh, i);
+    int8_t* out_row = output + static_cast<size_t>(oy) * ow * oc;
+    for (uint32_t ox = 0; ox < ow; ox += 2) {
+      const bool two = ox + 1 < ow;
+      build_column(d, input, oy, ox, offset, zp, col0);
+      if (two) build_column(d, input, oy, ox + 1, offset, zp, col1);
+      int8_t* out0 = out_row + static_cast<size_t>(ox) * oc;
+      int8_t* out1 = out0 + oc;
+      uint32_t o = 0;
+      if (two) {
+        for (; o + 1 < oc; o += 2) {
+          int32_t acc[2][2] = {{bias[o], bias[o]}, {bias[o + 1], bias[o + 1]}};
+          mac_2x2(weights + 4 * o, w_stride, col0, col1, groups, acc);
+          out0[o] = requantize_output(acc[0][0], q.multiplier[o], q.shift[o], p);
+          out1[o] = requantize_output(acc[0][1], q.multiplier[o], q.shift[o], p);
+          out0[o + 1] = requantize_output(acc[1][0], q.multiplier[o + 1], q.shift[o + 1], p);
+          out1[o + 1] = requantize_output(acc[1][1], q.multiplier[o + 1], q.shift[o + 1], p);
+        }
+      }
+      for (; o < oc; ++o) {
+        int32_t a0 = bias[o], a1 = bias[o];
+        mac_1xn(weights + 4 * o, w_stride, col0, two ? col1 : nullptr, groups, &a0, two ? &a1 : nullptr);
+        out0[o] = requantize_output(a0, q.multiplier[o], q.shift[o], p);
+        if (two) out1[o] = requantize_output(a1, q.multiplier[o], q.shift[o], p);
+      }
+    }
+  }
+}
+
+void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
+                                const int8_t* weights, const int32_t* bias, int8_t* output, int32_t* acc_out,
+                                void* scratch) {
+  const uint32_t n_out = d.out, kp = d.in_padded(), groups = kp / 4, w_stride = n_out * 4;
+  uint32_t* x = static_cast<uint32_t*>(scratch);
+  const uint32_t offset = pack_offset(p.input_zero_point);
+  const uint32_t whole = d.in / 4;
+  for (uint32_t g = 0; g < whole; ++g) widen4(load_u32(input + 4 * g), offset, x + 2 * g);
+  if (whole < groups) {  // the last, partial group: missing inputs are 0 (their weights are 0 too)
+    int8_t tail[4];
+    for (uint32_t j = 0; j < 4; ++j) tail[j] = 4 * whole + j < d.in ? input[4 * whole + j] : static_cast<int8_t>(p.input_zero_point);
+    widen4(load_u32(tail), offset, x + 2 * whole);
+  }
+  uint32_t o = 0;
+  for (; o + 3 < n_out; o += 4) {
+    int32_t a0 = bias[o], a1 = bias[o + 1], a2 = bias[o + 2], a3 = bias[o + 3];
+    const int8_t* w = weights + 4 * o;
+    const uint32_t* xp = x;
+    for (uint32_t g = 0; g < groups; ++g) {
+      const uint32_t x02 = xp[0], x13 = xp[1];
+      xp += 2;
+      uint32_t wa = load_u32(w), wb = load_u32(w + 4);
+      a0 = smlad(sxtb16(wa), x02, a0);
+      a0 = smlad(sxtb16_ror8(wa), x13, a0);
+      a1 = smlad(sxtb16(wb), x02, a1);
+      a1 = smlad(sxtb16_ror8(wb), x13, a1);
+      wa = load_u32(w + 8);
+      wb = load_u32(w + 12);
+      w += w_stride;
+      a2 = smlad(sxtb16(wa), x02, a2);
+      a2 = smlad(sxtb16_ror8(wa), x13, a2);
+      a3 = smlad(sxtb16(wb), x02, a3);
+      a3 = smlad(sxtb16_ror8(wb), x13, a3);
+    }
+    const int32_t a[4] = {a0, a1, a2, a3};
+    for (uint32_t j = 0; j < 4; ++j) {
+      if (acc_out)
+        acc_out[o + j] = a[j];
+      else
+        output[o + j] = requantize_output(a[j], q.multiplier[o + j], q.shift[o + j], p);
+    }
+  }
+  for (; o < n_out; ++o) {
+    int32_t a = bias[o];
+    mac_1xn(weights + 4 * o, w_stride, x, nullptr, groups, &a, nullptr);
+    if (acc_out)
+      acc_out[o] = a;
+    else
+      output[o] = requantize_output(a, q.multiplier[o], q.shift[o], p);
+  }
+}
+
+}  // namespace detail
+}  // namespace quant
+}  // namespace sf
+
+#endif  // __ARM_FEATURE_DSP
