@@ -27,6 +27,11 @@ add_library(firmware_core STATIC
   src/rl/dqn.cpp
   src/rl/replay.cpp
 )
+if(CMAKE_CROSSCOMPILING)
+  # The DSP path's inner loops (Thumb-2 assembly; see the file's header).
+  enable_language(ASM)
+  target_sources(firmware_core PRIVATE src/quant/kernels_arm_dsp_loops.S)
+endif()
 target_include_directories(firmware_core PUBLIC include)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
 target_link_libraries(firmware_core PRIVATE slowfeat_warnings)
@@ -67,6 +72,7 @@ add_library(firmware_selftest STATIC
   selftest/core_checks.cpp
   selftest/features_checks.cpp
   selftest/nn_checks.cpp
+  selftest/quant_checks.cpp
 )
 target_include_directories(firmware_selftest PUBLIC selftest)
 target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fstack-usage)

@@ -22,6 +22,16 @@
 
 #include <cstring>
 
+extern "C" {
+// kernels_arm_dsp_loops.S
+void sf_dsp_fc_mac4(const int8_t* w, const uint32_t* x, uint32_t groups, uint32_t w_stride, int32_t acc[4]);
+void sf_dsp_conv_mac2x2_s32(const int8_t* w, const uint32_t* cols, uint32_t groups, int32_t acc[4]);
+void sf_dsp_conv_mac2x2_s64(const int8_t* w, const uint32_t* cols, uint32_t groups, int32_t acc[4]);
+void sf_dsp_conv_mac2x2_s128(const int8_t* w, const uint32_t* cols, uint32_t groups, int32_t acc[4]);
+void sf_dsp_conv_mac2x2_s256(const int8_t* w, const uint32_t* cols, uint32_t groups, int32_t acc[4]);
+void sf_dsp_conv_mac2x2(const int8_t* w, const uint32_t* cols, uint32_t groups, int32_t acc[4], uint32_t w_stride);
+}
+
 namespace sf {
 namespace quant {
 namespace detail {
@@ -54,9 +64,11 @@ inline void widen4(uint32_t x, uint32_t offset, uint32_t* out) {
 }
 
 // One im2col column of output pixel (oy, ox) in SMLAD lane order: for every group of four
-// inputs, the words (x0, x2) and (x1, x3), input zero point subtracted; padding is 0.
+// inputs, the words (x0, x2) and (x1, x3), input zero point subtracted; padding is 0. Group g
+// goes to col[4 g], col[4 g + 1]: the two columns of a pair interleave (the other at col + 2).
+// `gather` (k_padded bytes) stages inputs whose channel count splits groups across taps.
 void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_t ox, uint32_t offset,
-                  int8_t zp, uint32_t* col) {
+                  int8_t zp, uint32_t* col, int8_t* gather) {
   const uint32_t ic = d.in_c, k = d.k(), kp = d.k_padded();
   const int32_t iy0 = static_cast<int32_t>(oy * d.stride) - static_cast<int32_t>(d.pad);
   const int32_t ix0 = static_cast<int32_t>(ox * d.stride) - static_cast<int32_t>(d.pad);
@@ -69,21 +81,17 @@ void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_
       for (uint32_t kw = 0; kw < d.kernel; ++kw) {
         const int32_t ix = ix0 + static_cast<int32_t>(kw);
         if (!row_in || ix < 0 || ix >= static_cast<int32_t>(d.in_w)) {
-          std::memset(c, 0, static_cast<size_t>(ic) * 2);
+          for (uint32_t ci = 0; ci < ic; ci += 4, c += 4) c[0] = c[1] = 0;
         } else {
           const int8_t* src = input + (static_cast<size_t>(iy) * d.in_w + static_cast<uint32_t>(ix)) * ic;
-          for (uint32_t ci = 0; ci < ic; ci += 4, c += 2) widen4(load_u32(src + ci), offset, c);
-          continue;
+          for (uint32_t ci = 0; ci < ic; ci += 4, c += 4) widen4(load_u32(src + ci), offset, c);
         }
-        c += ic / 2;
       }
     }
     return;
   }
   // Channel counts that split groups across taps (the RGB input: 3): gather the int8 values
-  // into the upper half of the column's bytes first, then widen in place from the front (group
-  // g is read at byte kp + 4g before bytes [8g, 8g + 8) are written: never ahead of a read).
-  int8_t* gather = reinterpret_cast<int8_t*>(col) + kp;
+  // in (kh, kw, ci) order first (a whole kh row is one copy inside the image), then widen.
   int8_t* g = gather;
   for (uint32_t kh = 0; kh < d.kernel; ++kh) {
     const int32_t iy = iy0 + static_cast<int32_t>(kh);
@@ -106,7 +114,7 @@ void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_
     }
   }
   for (uint32_t i = k; i < kp; ++i) gather[i] = zp;  // padded inputs (their weights are 0)
-  for (uint32_t i = 0; i < kp; i += 4) widen4(load_u32(gather + i), offset, col + i / 2);
+  for (uint32_t i = 0; i < kp; i += 4) widen4(load_u32(gather + i), offset, col + i);
 }
 
 inline uint32_t pack_offset(int32_t zp) {
@@ -114,44 +122,29 @@ inline uint32_t pack_offset(int32_t zp) {
   return o | (o << 16);
 }
 
-// Two output channels (o, o + 1) of two pixels: acc[row][pixel].
-inline void mac_2x2(const int8_t* w, uint32_t w_stride, const uint32_t* c0, const uint32_t* c1, uint32_t groups,
-                    int32_t acc[2][2]) {
-  int32_t a00 = acc[0][0], a01 = acc[0][1], a10 = acc[1][0], a11 = acc[1][1];
-  for (uint32_t g = 0; g < groups; ++g) {
-    const uint32_t wa = load_u32(w), wb = load_u32(w + 4);
-    w += w_stride;
-    const uint32_t x00 = c0[0], x01 = c0[1], x10 = c1[0], x11 = c1[1];
-    c0 += 2;
-    c1 += 2;
-    uint32_t lo = sxtb16(wa), hi = sxtb16_ror8(wa);
-    a00 = smlad(lo, x00, a00);
-    a00 = smlad(hi, x01, a00);
-    a01 = smlad(lo, x10, a01);
-    a01 = smlad(hi, x11, a01);
-    lo = sxtb16(wb);
-    hi = sxtb16_ror8(wb);
-    a10 = smlad(lo, x00, a10);
-    a10 = smlad(hi, x01, a10);
-    a11 = smlad(lo, x10, a11);
-    a11 = smlad(hi, x11, a11);
+// Two output channels (o, o + 1) of two pixels (interleaved columns): the assembly loops.
+inline void mac_2x2(const int8_t* w, uint32_t w_stride, const uint32_t* cols, uint32_t groups, int32_t acc[4]) {
+  switch (w_stride) {
+    case 32: sf_dsp_conv_mac2x2_s32(w, cols, groups, acc); return;
+    case 64: sf_dsp_conv_mac2x2_s64(w, cols, groups, acc); return;
+    case 128: sf_dsp_conv_mac2x2_s128(w, cols, groups, acc); return;
+    case 256: sf_dsp_conv_mac2x2_s256(w, cols, groups, acc); return;
+    default: sf_dsp_conv_mac2x2(w, cols, groups, acc, w_stride); return;
   }
-  acc[0][0] = a00, acc[0][1] = a01, acc[1][0] = a10, acc[1][1] = a11;
 }
 
-// One output channel of one or two pixels.
-inline void mac_1xn(const int8_t* w, uint32_t w_stride, const uint32_t* c0, const uint32_t* c1, uint32_t groups,
+// One output channel of the pixels in an interleaved column pair (pixel 1 only if a1).
+inline void mac_1xn(const int8_t* w, uint32_t w_stride, const uint32_t* cols, uint32_t col_step, uint32_t groups,
                     int32_t* a0, int32_t* a1) {
   int32_t s0 = *a0, s1 = a1 ? *a1 : 0;
-  for (uint32_t g = 0; g < groups; ++g) {
+  for (uint32_t g = 0; g < groups; ++g, w += w_stride, cols += col_step) {
     const uint32_t wa = load_u32(w);
-    w += w_stride;
     const uint32_t lo = sxtb16(wa), hi = sxtb16_ror8(wa);
-    s0 = smlad(lo, c0[2 * g], s0);
-    s0 = smlad(hi, c0[2 * g + 1], s0);
-    if (c1) {
-      s1 = smlad(lo, c1[2 * g], s1);
-      s1 = smlad(hi, c1[2 * g + 1], s1);
+    s0 = smlad(lo, cols[0], s0);
+    s0 = smlad(hi, cols[1], s0);
+    if (a1) {
+      s1 = smlad(lo, cols[2], s1);
+      s1 = smlad(hi, cols[3], s1);
     }
   }
   *a0 = s0;
@@ -164,8 +157,8 @@ void conv2d_s8_arm_dsp(const ConvS8Dims& d, const S8Params& p, const PerChannel&
                        const int8_t* weights, const int32_t* bias, int8_t* output, void* scratch, RowOrder order) {
   const uint32_t oh = d.out_h(), ow = d.out_w(), oc = d.out_c, kp = d.k_padded(), groups = kp / 4;
   const uint32_t w_stride = oc * 4;
-  uint32_t* col0 = static_cast<uint32_t*>(scratch);
-  uint32_t* col1 = col0 + kp / 2;
+  uint32_t* cols = static_cast<uint32_t*>(scratch);  // two interleaved columns: 4 words per group
+  int8_t* gather = reinterpret_cast<int8_t*>(cols + static_cast<size_t>(kp));
   const uint32_t offset = pack_offset(p.input_zero_point);
   const int8_t zp = static_cast<int8_t>(p.input_zero_point);
   for (uint32_t i = 0; i < oh; ++i) {
@@ -173,24 +166,24 @@ void conv2d_s8_arm_dsp(const ConvS8Dims& d, const S8Params& p, const PerChannel&
     int8_t* out_row = output + static_cast<size_t>(oy) * ow * oc;
     for (uint32_t ox = 0; ox < ow; ox += 2) {
       const bool two = ox + 1 < ow;
-      build_column(d, input, oy, ox, offset, zp, col0);
-      if (two) build_column(d, input, oy, ox + 1, offset, zp, col1);
+      build_column(d, input, oy, ox, offset, zp, cols, gather);
+      if (two) build_column(d, input, oy, ox + 1, offset, zp, cols + 2, gather);
       int8_t* out0 = out_row + static_cast<size_t>(ox) * oc;
       int8_t* out1 = out0 + oc;
       uint32_t o = 0;
       if (two) {
         for (; o + 1 < oc; o += 2) {
-          int32_t acc[2][2] = {{bias[o], bias[o]}, {bias[o + 1], bias[o + 1]}};
-          mac_2x2(weights + 4 * o, w_stride, col0, col1, groups, acc);
-          out0[o] = requantize_output(acc[0][0], q.multiplier[o], q.shift[o], p);
-          out1[o] = requantize_output(acc[0][1], q.multiplier[o], q.shift[o], p);
-          out0[o + 1] = requantize_output(acc[1][0], q.multiplier[o + 1], q.shift[o + 1], p);
-          out1[o + 1] = requantize_output(acc[1][1], q.multiplier[o + 1], q.shift[o + 1], p);
+          int32_t acc[4] = {bias[o], bias[o], bias[o + 1], bias[o + 1]};
+          mac_2x2(weights + 4 * o, w_stride, cols, groups, acc);
+          out0[o] = requantize_output(acc[0], q.multiplier[o], q.shift[o], p);
+          out1[o] = requantize_output(acc[1], q.multiplier[o], q.shift[o], p);
+          out0[o + 1] = requantize_output(acc[2], q.multiplier[o + 1], q.shift[o + 1], p);
+          out1[o + 1] = requantize_output(acc[3], q.multiplier[o + 1], q.shift[o + 1], p);
         }
       }
       for (; o < oc; ++o) {
         int32_t a0 = bias[o], a1 = bias[o];
-        mac_1xn(weights + 4 * o, w_stride, col0, two ? col1 : nullptr, groups, &a0, two ? &a1 : nullptr);
+        mac_1xn(weights + 4 * o, w_stride, cols, 4, groups, &a0, two ? &a1 : nullptr);
         out0[o] = requantize_output(a0, q.multiplier[o], q.shift[o], p);
         if (two) out1[o] = requantize_output(a1, q.multiplier[o], q.shift[o], p);
       }
@@ -213,26 +206,8 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
   }
   uint32_t o = 0;
   for (; o + 3 < n_out; o += 4) {
-    int32_t a0 = bias[o], a1 = bias[o + 1], a2 = bias[o + 2], a3 = bias[o + 3];
-    const int8_t* w = weights + 4 * o;
-    const uint32_t* xp = x;
-    for (uint32_t g = 0; g < groups; ++g) {
-      const uint32_t x02 = xp[0], x13 = xp[1];
-      xp += 2;
-      uint32_t wa = load_u32(w), wb = load_u32(w + 4);
-      a0 = smlad(sxtb16(wa), x02, a0);
-      a0 = smlad(sxtb16_ror8(wa), x13, a0);
-      a1 = smlad(sxtb16(wb), x02, a1);
-      a1 = smlad(sxtb16_ror8(wb), x13, a1);
-      wa = load_u32(w + 8);
-      wb = load_u32(w + 12);
-      w += w_stride;
-      a2 = smlad(sxtb16(wa), x02, a2);
-      a2 = smlad(sxtb16_ror8(wa), x13, a2);
-      a3 = smlad(sxtb16(wb), x02, a3);
-      a3 = smlad(sxtb16_ror8(wb), x13, a3);
-    }
-    const int32_t a[4] = {a0, a1, a2, a3};
+    int32_t a[4] = {bias[o], bias[o + 1], bias[o + 2], bias[o + 3]};
+    sf_dsp_fc_mac4(weights + 4 * o, x, groups, w_stride, a);
     for (uint32_t j = 0; j < 4; ++j) {
       if (acc_out)
         acc_out[o + j] = a[j];
@@ -242,7 +217,7 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
   }
   for (; o < n_out; ++o) {
     int32_t a = bias[o];
-    mac_1xn(weights + 4 * o, w_stride, x, nullptr, groups, &a, nullptr);
+    mac_1xn(weights + 4 * o, w_stride, x, 2, groups, &a, nullptr);
     if (acc_out)
       acc_out[o] = a;
     else

@@ -2,7 +2,7 @@
 set(BOARD_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 set(QEMU_RUN ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh)
 
-add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp call_main.c)
+add_library(board_mps2_an500 STATIC startup.cpp semihosting.cpp icount.cpp call_main.c)
 target_include_directories(board_mps2_an500 PUBLIC .)
 target_compile_options(board_mps2_an500 PRIVATE -fstack-usage)
 target_link_libraries(board_mps2_an500 PRIVATE slowfeat_warnings)
@@ -55,3 +55,7 @@ set_tests_properties(firmware.budget.detects_overrun PROPERTIES
 # No allocator may be linked into an image: the symbols must be absent.
 add_test(NAME firmware.no_allocator_linked
          COMMAND ${PROJECT_SOURCE_DIR}/tools/check_no_allocator.sh $<TARGET_FILE:selftest>)
+
+# int8 instruction-count benchmark (tools/qemu_icount/icount.py): random weights, per-layer marks.
+slowfeat_board_image(quant_bench SOURCES quant_bench_main.cpp LIBS firmware_core)
+slowfeat_board_image(quant_bench_compact SOURCES quant_bench_main.cpp LIBS firmware_core DEFINES SF_BENCH_COMPACT)

@@ -7,7 +7,12 @@ namespace board {
 
 namespace {
 
+constexpr int kSysOpen = 0x01;
+constexpr int kSysClose = 0x02;
+constexpr int kSysWrite = 0x05;
+constexpr int kSysRead = 0x06;
 constexpr int kSysWrite0 = 0x04;
+constexpr int kSysGetCmdline = 0x15;
 constexpr int kSysExitExtended = 0x20;
 constexpr uint32_t kAdpStoppedApplicationExit = 0x20026;
 
@@ -21,6 +26,37 @@ int semihost_call(int op, const void* arg) {
 }  // namespace
 
 void semihost_write(const char* text) { (void)semihost_call(kSysWrite0, text); }
+
+int semihost_open(const char* path, const char* mode) {
+  unsigned length = 0;
+  while (path[length]) ++length;
+  // ISO C fopen modes map to SYS_OPEN mode numbers: "rb" = 1, "wb" = 5.
+  const uint32_t m = (mode[0] == 'w') ? 5u : 1u;
+  const uint32_t block[3] = {reinterpret_cast<uint32_t>(path), m, length};
+  return semihost_call(kSysOpen, block);
+}
+
+int semihost_read(int handle, void* buffer, unsigned bytes) {
+  const uint32_t block[3] = {static_cast<uint32_t>(handle), reinterpret_cast<uint32_t>(buffer), bytes};
+  return semihost_call(kSysRead, block);
+}
+
+int semihost_write_file(int handle, const void* buffer, unsigned bytes) {
+  const uint32_t block[3] = {static_cast<uint32_t>(handle), reinterpret_cast<uint32_t>(buffer), bytes};
+  return semihost_call(kSysWrite, block);
+}
+
+int semihost_close(int handle) {
+  const uint32_t block[1] = {static_cast<uint32_t>(handle)};
+  return semihost_call(kSysClose, block);
+}
+
+bool semihost_command_line(char* buffer, unsigned capacity) {
+  uint32_t block[2] = {reinterpret_cast<uint32_t>(buffer), capacity};
+  if (capacity == 0 || semihost_call(kSysGetCmdline, block) != 0) return false;
+  buffer[block[1] < capacity ? block[1] : capacity - 1] = '\0';
+  return true;
+}
 
 void semihost_exit(int status) {
   // The parameter block {reason, subcode}: QEMU exits with `subcode` for an application exit.

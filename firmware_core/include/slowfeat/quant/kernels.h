@@ -91,10 +91,11 @@ enum class RowOrder : uint8_t { kAscending = 0, kDescending = 1 };
 constexpr uint32_t kConvDspColumns = 2;  // output pixels per partial im2col on the DSP path
 constexpr uint32_t kConvVnniColumns = 8;
 //   portable: one im2col column (int16) and the accumulators of one output pixel
-//   arm-dsp:  kConvDspColumns im2col columns (int16, input zero point subtracted)
+//   arm-dsp:  kConvDspColumns im2col columns (int16, input zero point subtracted, the two
+//             interleaved group by group) and one int8 column for inputs of 1-3 channels
 //   vnni:     kConvVnniColumns im2col columns (uint8, input + 128) and the corrected biases
 constexpr size_t conv2d_s8_scratch_bytes_for(KernelPath p, const ConvS8Dims& d) {
-  return p == KernelPath::kArmDsp ? static_cast<size_t>(kConvDspColumns) * d.k_padded() * sizeof(int16_t)
+  return p == KernelPath::kArmDsp ? static_cast<size_t>(kConvDspColumns) * d.k_padded() * sizeof(int16_t) + d.k_padded()
          : p == KernelPath::kAvx512Vnni
              ? static_cast<size_t>(kConvVnniColumns) * d.k_padded() + static_cast<size_t>(d.out_c) * sizeof(int32_t)
              : static_cast<size_t>(d.k_padded()) * sizeof(int16_t) + static_cast<size_t>(d.out_c) * sizeof(int32_t);
