@@ -182,11 +182,11 @@ void run_quant_checks(Checker& c) {
     if (SF_CHECK(c, buf && i32)) {
       for (int i = 0; i < 4; ++i) i32[i] = 1 << 30, i32[4 + i] = -1, i32[8 + i] = 0;
       const PerChannel q{i32, i32 + 4};
-      SF_CHECK(c, quant::conv2d_s8(d, S8Params{}, q, nullptr, buf, i32 + 8, buf, buf + 512, 256).code() ==
+      SF_CHECK(c, quant::conv2d_s8(d, S8Params{}, q, nullptr, buf, i32 + 8, buf, buf + 512, 512).code() ==
                       StatusCode::kInvalidArgument);
-      SF_CHECK(c, quant::conv2d_s8(d, S8Params{300, 0, -128, 127}, q, buf, buf, i32 + 8, buf, buf + 512, 256).code() ==
+      SF_CHECK(c, quant::conv2d_s8(d, S8Params{300, 0, -128, 127}, q, buf, buf, i32 + 8, buf, buf + 512, 512).code() ==
                       StatusCode::kInvalidArgument);
-      SF_CHECK(c, quant::fully_connected_s8(FcS8Dims{0, 4}, S8Params{}, q, buf, buf, i32 + 8, buf, buf + 512, 256).code() ==
+      SF_CHECK(c, quant::fully_connected_s8(FcS8Dims{0, 4}, S8Params{}, q, buf, buf, i32 + 8, buf, buf + 512, 512).code() ==
                       StatusCode::kInvalidArgument);
       SF_CHECK(c, quant::fully_connected_s8(FcS8Dims{16, 4}, S8Params{}, q, buf, buf, i32 + 8, buf, buf + 512, 0).code() !=
                       StatusCode::kOk ||
