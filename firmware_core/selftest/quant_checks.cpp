@@ -50,17 +50,20 @@ void fill(Pcg32& rng, int8_t* p, size_t n, int lo, int hi) {
   for (size_t i = 0; i < n; ++i) p[i] = static_cast<int8_t>(lo + static_cast<int>(rng.below(static_cast<uint32_t>(hi - lo + 1))));
 }
 
-void fill_requant(Pcg32& rng, int32_t* bias, int32_t* mult, int32_t* shift, uint32_t n, int min_shift) {
+// Shifts in [min_shift, min_shift + span): the DSP path's fast requantisation takes [-24, -1],
+// anything else (0, left shifts, right shifts beyond 24) the general one.
+void fill_requant(Pcg32& rng, int32_t* bias, int32_t* mult, int32_t* shift, uint32_t n, int min_shift, int span = 6) {
   for (uint32_t o = 0; o < n; ++o) {
     bias[o] = static_cast<int32_t>(rng.below(100001)) - 50000;
     mult[o] = static_cast<int32_t>((1u << 30) + (rng.next_u32() >> 2));
-    shift[o] = min_shift + static_cast<int32_t>(rng.below(6));
+    shift[o] = min_shift + static_cast<int32_t>(rng.below(static_cast<uint32_t>(span)));
   }
 }
 
 bool same(const int8_t* a, const int8_t* b, size_t n) { return std::memcmp(a, b, n) == 0; }
 
-void check_conv(Checker& c, KernelPath path, const ConvS8Dims& d, const S8Params& p, uint64_t seed) {
+void check_conv(Checker& c, KernelPath path, const ConvS8Dims& d, const S8Params& p, uint64_t seed,
+                int min_shift = -14, int span = 6) {
   Pool pool;
   Pcg32 rng(seed);
   int8_t* in = pool.take<int8_t>(d.in_bytes());
@@ -81,7 +84,7 @@ void check_conv(Checker& c, KernelPath path, const ConvS8Dims& d, const S8Params
         if (4 * g + j >= d.k()) w[(g * d.out_c + o) * 4 + j] = 0;
   if (d.out_c > 1)  // an all-zero channel
     for (uint32_t g = 0; g < d.k_padded() / 4; ++g) std::memset(w + (g * d.out_c + 1) * 4, 0, 4);
-  fill_requant(rng, bias, mult, shift, d.out_c, -14);
+  fill_requant(rng, bias, mult, shift, d.out_c, min_shift, span);
   const PerChannel q{mult, shift};
   SF_CHECK(c, quant::conv2d_s8_with(KernelPath::kPortable, d, p, q, in, w, bias, ref, scratch, scratch_bytes).is_ok());
   std::memset(out, 0x5a, d.out_bytes());
@@ -105,7 +108,8 @@ void check_conv(Checker& c, KernelPath path, const ConvS8Dims& d, const S8Params
   }
 }
 
-void check_fc(Checker& c, KernelPath path, uint32_t n_in, uint32_t n_out, const S8Params& p, uint64_t seed) {
+void check_fc(Checker& c, KernelPath path, uint32_t n_in, uint32_t n_out, const S8Params& p, uint64_t seed,
+              int min_shift = -18, int span = 6) {
   Pool pool;
   Pcg32 rng(seed);
   const FcS8Dims d{n_in, n_out};
@@ -127,7 +131,7 @@ void check_fc(Checker& c, KernelPath path, uint32_t n_in, uint32_t n_out, const 
     for (uint32_t o = 0; o < n_out; ++o)
       for (uint32_t j = 0; j < 4; ++j)
         if (4 * g + j >= n_in) w[(g * n_out + o) * 4 + j] = 0;
-  fill_requant(rng, bias, mult, shift, n_out, -18);
+  fill_requant(rng, bias, mult, shift, n_out, min_shift, span);
   const PerChannel q{mult, shift};
   SF_CHECK(c, quant::fully_connected_s8_with(KernelPath::kPortable, d, p, q, in, w, bias, ref, scratch, scratch_bytes).is_ok());
   SF_CHECK(c, quant::fully_connected_s8_with(path, d, p, q, in, w, bias, out, scratch, scratch_bytes).is_ok());
@@ -172,6 +176,10 @@ void run_quant_checks(Checker& c) {
     check_fc(c, path, 517, 9, S8Params{-128, 0, -128, 127}, seed++);
     check_fc(c, path, 64, 131, S8Params{127, -7, -7, 127}, seed++);
     check_fc(c, path, 3, 1, S8Params{0, 0, -128, 127}, seed++);
+    // Shifts from -31 to 8 (the general requantisation), with and without a ReLU at -128.
+    check_conv(c, path, ConvS8Dims{16, 16, 16, 32, 3, 2, 1}, S8Params{-128, -128, -128, 127}, seed++, -31, 40);
+    check_conv(c, path, ConvS8Dims{16, 16, 8, 16, 3, 2, 1}, S8Params{3, 9, -50, 100}, seed++, -31, 40);
+    check_fc(c, path, 256, 64, S8Params{-128, -128, -128, 127}, seed++, -31, 40);
   }
   c.begin_suite("quant.arguments");
   {

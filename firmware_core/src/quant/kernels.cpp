@@ -18,6 +18,13 @@ Status check_params(const S8Params& p) {
   return Status::ok();
 }
 
+Status check_bias(const int32_t* bias, uint32_t channels) {
+  for (uint32_t c = 0; c < channels; ++c)
+    if (bias[c] > kMaxBiasMagnitude || bias[c] < -kMaxBiasMagnitude)
+      return Status(StatusCode::kInvalidArgument, "int8 kernel: |bias| above 2^24 (the accumulator bound)");
+  return Status::ok();
+}
+
 Status check_per_channel(const PerChannel& q, uint32_t channels) {
   if (!q.multiplier || !q.shift) return Status(StatusCode::kInvalidArgument, "int8 kernel: null multiplier or shift");
   for (uint32_t c = 0; c < channels; ++c) {
@@ -106,6 +113,7 @@ Status conv2d_s8_with(KernelPath path, const ConvS8Dims& d, const S8Params& p, c
   SF_RETURN_IF_ERROR(check_conv(path, d, input, weights, bias, output, scratch, scratch_bytes));
   SF_RETURN_IF_ERROR(check_params(p));
   SF_RETURN_IF_ERROR(check_per_channel(q, d.out_c));
+  SF_RETURN_IF_ERROR(check_bias(bias, d.out_c));
   switch (path) {
     case KernelPath::kPortable:
       detail::conv2d_s8_portable(d, p, q, input, weights, bias, output, scratch, order);
@@ -156,6 +164,7 @@ Status fully_connected_s8_with(KernelPath path, const FcS8Dims& d, const S8Param
   SF_RETURN_IF_ERROR(check_fc(path, d, input, weights, bias, output, scratch, scratch_bytes));
   SF_RETURN_IF_ERROR(check_params(p));
   SF_RETURN_IF_ERROR(check_per_channel(q, d.out));
+  SF_RETURN_IF_ERROR(check_bias(bias, d.out));
   return fc_dispatch(path, d, p, q, input, weights, bias, output, nullptr, scratch);
 }
 
@@ -172,6 +181,7 @@ Status fully_connected_s8_s32_with(KernelPath path, const FcS8Dims& d, int32_t i
   S8Params p;
   p.input_zero_point = input_zero_point;
   SF_RETURN_IF_ERROR(check_params(p));
+  SF_RETURN_IF_ERROR(check_bias(bias, d.out));
   return fc_dispatch(path, d, p, PerChannel{}, input, weights, bias, nullptr, acc, scratch);
 }
 

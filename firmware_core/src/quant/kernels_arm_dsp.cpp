@@ -98,8 +98,17 @@ void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_
     const bool row_in = iy >= 0 && iy < static_cast<int32_t>(d.in_h);
     const int8_t* row = input + static_cast<size_t>(row_in ? iy : 0) * d.in_w * ic;
     if (row_in && ix0 >= 0 && ix0 + static_cast<int32_t>(d.kernel) <= static_cast<int32_t>(d.in_w)) {
-      std::memcpy(g, row + static_cast<size_t>(ix0) * ic, static_cast<size_t>(d.kernel) * ic);  // one kh row
-      g += d.kernel * ic;
+      const int8_t* src = row + static_cast<size_t>(ix0) * ic;
+      const uint32_t n = d.kernel * ic;
+      if (n == 9) {  // 3x3 over RGB: two unaligned words and a byte instead of a memcpy call
+        const uint32_t w0 = load_u32(src), w1 = load_u32(src + 4);
+        std::memcpy(g, &w0, 4);
+        std::memcpy(g + 4, &w1, 4);
+        g[8] = src[8];
+      } else {
+        std::memcpy(g, src, n);  // one kh row
+      }
+      g += n;
       continue;
     }
     for (uint32_t kw = 0; kw < d.kernel; ++kw) {
@@ -115,6 +124,39 @@ void build_column(const ConvS8Dims& d, const int8_t* input, uint32_t oy, uint32_
   }
   for (uint32_t i = k; i < kp; ++i) gather[i] = zp;  // padded inputs (their weights are 0)
   for (uint32_t i = 0; i < kp; i += 4) widen4(load_u32(gather + i), offset, col + i);
+}
+
+// Requantisation specialised for the common layer: every shift in [-24, -1] (a right shift of
+// 1 to 24 bits after the high multiply), where the rounding right shift with ties away from zero is
+// (high + 2^(e-1) - [high < 0]) >> e without overflow, because kernels.h bounds |acc| below
+// 2^31 - 2^23 (kMaxAccTerms, kMaxBiasMagnitude). The result equals requantize() exactly; layers
+// with larger or left shifts use requantize() itself.
+struct Requant {
+  bool fast = false;   // every channel has a shift in [-24, -1]
+  bool relu = false;   // output zero point -128, clamp [-128, 127]: USAT #8 then - 128
+};
+
+inline Requant plan_requant(const PerChannel& q, uint32_t n, const S8Params& p) {
+  Requant r;
+  r.fast = true;
+  for (uint32_t c = 0; c < n; ++c) r.fast = r.fast && q.shift[c] <= -1 && q.shift[c] >= -24;
+  r.relu = p.output_zero_point == -128 && p.act_min == -128 && p.act_max == 127;
+  return r;
+}
+
+inline int32_t requantize_fast(int32_t acc, int32_t multiplier, int32_t shift) {
+  const int64_t prod = static_cast<int64_t>(acc) * multiplier + (static_cast<int64_t>(1) << 30);
+  const int32_t high = static_cast<int32_t>(static_cast<uint64_t>(prod) >> 31);  // SMLAL, then the high word << 1
+  const uint32_t e = static_cast<uint32_t>(-shift);
+  const int32_t half = static_cast<int32_t>((1u << e) >> 1);
+  return (high + half - static_cast<int32_t>(static_cast<uint32_t>(high) >> 31)) >> e;
+}
+
+inline int8_t requantize_dsp(int32_t acc, int32_t multiplier, int32_t shift, const S8Params& p, const Requant& r) {
+  if (!r.fast) return requantize_output(acc, multiplier, shift, p);
+  const int32_t v = requantize_fast(acc, multiplier, shift);
+  if (r.relu) return static_cast<int8_t>(static_cast<int32_t>(__usat(v, 8)) - 128);
+  return static_cast<int8_t>(clamp_i32(v + p.output_zero_point, p.act_min, p.act_max));
 }
 
 inline uint32_t pack_offset(int32_t zp) {
@@ -161,6 +203,7 @@ void conv2d_s8_arm_dsp(const ConvS8Dims& d, const S8Params& p, const PerChannel&
   int8_t* gather = reinterpret_cast<int8_t*>(cols + static_cast<size_t>(kp));
   const uint32_t offset = pack_offset(p.input_zero_point);
   const int8_t zp = static_cast<int8_t>(p.input_zero_point);
+  const Requant rq = plan_requant(q, oc, p);
   for (uint32_t i = 0; i < oh; ++i) {
     const uint32_t oy = row_at(order, oh, i);
     int8_t* out_row = output + static_cast<size_t>(oy) * ow * oc;
@@ -175,17 +218,18 @@ void conv2d_s8_arm_dsp(const ConvS8Dims& d, const S8Params& p, const PerChannel&
         for (; o + 1 < oc; o += 2) {
           int32_t acc[4] = {bias[o], bias[o], bias[o + 1], bias[o + 1]};
           mac_2x2(weights + 4 * o, w_stride, cols, groups, acc);
-          out0[o] = requantize_output(acc[0], q.multiplier[o], q.shift[o], p);
-          out1[o] = requantize_output(acc[1], q.multiplier[o], q.shift[o], p);
-          out0[o + 1] = requantize_output(acc[2], q.multiplier[o + 1], q.shift[o + 1], p);
-          out1[o + 1] = requantize_output(acc[3], q.multiplier[o + 1], q.shift[o + 1], p);
+          const int32_t m0 = q.multiplier[o], s0 = q.shift[o], m1 = q.multiplier[o + 1], s1 = q.shift[o + 1];
+          out0[o] = requantize_dsp(acc[0], m0, s0, p, rq);
+          out1[o] = requantize_dsp(acc[1], m0, s0, p, rq);
+          out0[o + 1] = requantize_dsp(acc[2], m1, s1, p, rq);
+          out1[o + 1] = requantize_dsp(acc[3], m1, s1, p, rq);
         }
       }
       for (; o < oc; ++o) {
         int32_t a0 = bias[o], a1 = bias[o];
         mac_1xn(weights + 4 * o, w_stride, cols, 4, groups, &a0, two ? &a1 : nullptr);
-        out0[o] = requantize_output(a0, q.multiplier[o], q.shift[o], p);
-        if (two) out1[o] = requantize_output(a1, q.multiplier[o], q.shift[o], p);
+        out0[o] = requantize_dsp(a0, q.multiplier[o], q.shift[o], p, rq);
+        if (two) out1[o] = requantize_dsp(a1, q.multiplier[o], q.shift[o], p, rq);
       }
     }
   }
@@ -197,6 +241,7 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
   const uint32_t n_out = d.out, kp = d.in_padded(), groups = kp / 4, w_stride = n_out * 4;
   uint32_t* x = static_cast<uint32_t*>(scratch);
   const uint32_t offset = pack_offset(p.input_zero_point);
+  const Requant rq = acc_out ? Requant{} : plan_requant(q, n_out, p);
   const uint32_t whole = d.in / 4;
   for (uint32_t g = 0; g < whole; ++g) widen4(load_u32(input + 4 * g), offset, x + 2 * g);
   if (whole < groups) {  // the last, partial group: missing inputs are 0 (their weights are 0 too)
@@ -212,7 +257,7 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
       if (acc_out)
         acc_out[o + j] = a[j];
       else
-        output[o + j] = requantize_output(a[j], q.multiplier[o + j], q.shift[o + j], p);
+        output[o + j] = requantize_dsp(a[j], q.multiplier[o + j], q.shift[o + j], p, rq);
     }
   }
   for (; o < n_out; ++o) {
@@ -221,7 +266,7 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
     if (acc_out)
       acc_out[o] = a;
     else
-      output[o] = requantize_output(a, q.multiplier[o], q.shift[o], p);
+      output[o] = requantize_dsp(a, q.multiplier[o], q.shift[o], p, rq);
   }
 }
 

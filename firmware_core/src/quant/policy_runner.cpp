@@ -65,10 +65,17 @@ ArenaPlan PolicyRunner::plan_for(const QuantPolicy& m, KernelPath path) {
 }
 
 Status PolicyRunner::init(const QuantPolicy& m, Span<uint8_t> arena, KernelPath path) {
+  return init_with_plan(m, arena, path, plan_for(m, path));
+}
+
+Status PolicyRunner::init_with_plan(const QuantPolicy& m, Span<uint8_t> arena, KernelPath path, const ArenaPlan& plan) {
   model_ = nullptr;
   if (!kernel_path_available(path)) return Status(StatusCode::kInvalidArgument, "policy runner: kernel path not compiled in");
   SF_RETURN_IF_ERROR(validate_policy(m));
-  const ArenaPlan plan = plan_for(m, path);
+  const ArenaPlan expected = plan_for(m, path);
+  for (int s = 0; s < expected.steps; ++s)
+    if (plan.steps != expected.steps || plan.scratch_bytes[s] < expected.scratch_bytes[s])
+      return Status(StatusCode::kInvalidArgument, "policy runner: the plan does not fit this model and path");
   if (!plan.ok) return Status(StatusCode::kInvalidArgument, "policy runner: no arena plan for this model");
   if (!arena.data() || arena.size() < plan.total_bytes)
     return Status(StatusCode::kOutOfMemory, "policy runner: arena smaller than the plan");
