@@ -10,3 +10,7 @@ target_link_libraries(sim_bench PRIVATE host_sim benchmark::benchmark slowfeat_w
 # PCA / SFA / IncSFA against MDP and scikit-learn (tools/bench/compare_mdp.py).
 add_executable(features_bench features_bench.cpp)
 target_link_libraries(features_bench PRIVATE firmware_core host_io benchmark::benchmark slowfeat_warnings)
+
+# The int8 policy, batch 1, per kernel path (tools/bench/compare_torch_int8.py).
+add_executable(quant_bench quant_bench.cpp)
+target_link_libraries(quant_bench PRIVATE firmware_core host_quant benchmark::benchmark slowfeat_warnings)

@@ -25,7 +25,9 @@ add_library(firmware_core STATIC
   src/quant/quantize.cpp
   src/quant/requant.cpp
   src/rl/dqn.cpp
+  src/rl/feature_dqn.cpp
   src/rl/replay.cpp
+  src/rl/slow_feature_learner.cpp
 )
 if(CMAKE_CROSSCOMPILING)
   # The DSP path's inner loops (Thumb-2 assembly; see the file's header).

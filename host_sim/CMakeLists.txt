@@ -47,3 +47,15 @@ target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohman
                       PRIVATE ccd PNG::PNG slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_sim)
 target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
+
+# The int8 policy on the host: run-directory resolution, calibration, quantisation, model files,
+# the C++ export, batched int8/float forwards, recorded frames (slowfeat export / quant).
+add_library(host_quant STATIC
+  src/quant/frame_recorder.cpp
+  src/quant/quant_codegen.cpp
+  src/quant/quant_policy.cpp
+)
+target_include_directories(host_quant PUBLIC include)
+target_link_libraries(host_quant PUBLIC host_net host_sim nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_sources(slowfeat PRIVATE app/cmd_export.cpp app/cmd_quant.cpp)
+target_link_libraries(slowfeat PRIVATE host_quant)

@@ -116,6 +116,6 @@ add_test(NAME app.net.info COMMAND slowfeat net info)
 set_tests_properties(app.net.info PROPERTIES PASS_REGULAR_EXPRESSION "parameters +2125865")
 # int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
 slowfeat_test(quant_test
-  SOURCES quant/kernels_test.cpp
-  LIBS firmware_core)
+  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp
+  LIBS firmware_core host_quant slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)

@@ -2,19 +2,24 @@
 # Memory budget report for a firmware image: flash and RAM by section, the largest symbols
 # and the worst stack frames (from the -fstack-usage .su files of the build).
 #
-#   tools/budget.sh [--check BUDGETS] IMAGE.elf [BUILD_DIR]
+#   tools/budget.sh [--check BUDGETS [--measured MEASURED]] IMAGE.elf [BUILD_DIR]
 #   tools/budget.sh                   report on build/cortex-m7/.../selftest.elf
 #
 # With --check, compares with a budgets file ("key bytes" lines: flash_bytes, ram_bytes,
-# max_stack_frame_bytes, stack_bytes) and exits 1 if any is exceeded.
+# max_stack_frame_bytes, stack_bytes) and exits 1 if any is exceeded. Any other key in the
+# budgets file is a measured quantity (instructions per inference, arena high-water mark...)
+# looked up in MEASURED ("key value" lines, e.g. tools/qemu_icount/controller_measure.py's).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 budgets=""
+measured=""
 if [ "${1:-}" = "--check" ]; then budgets="${2:?--check needs a budgets file}"; shift 2; fi
+if [ "${1:-}" = "--measured" ]; then measured="${2:?--measured needs a file}"; shift 2; fi
 image="${1:-$here/build/cortex-m7/firmware_core/targets/mps2_an500/selftest.elf}"
 build_dir="${2:-$here/build/cortex-m7}"
 [ -f "$image" ] || { echo "budget.sh: no image at '$image' (build the cortex-m7 preset first)" >&2; exit 2; }
 [ -z "$budgets" ] || [ -f "$budgets" ] || { echo "budget.sh: no budgets file at '$budgets'" >&2; exit 2; }
+[ -z "$measured" ] || [ -f "$measured" ] || { echo "budget.sh: no measurements at '$measured'" >&2; exit 2; }
 size_tool=arm-none-eabi-size
 nm_tool=arm-none-eabi-nm
 command -v "$size_tool" >/dev/null || { echo "budget.sh: $size_tool not installed (run tools/setup.sh)" >&2; exit 2; }
@@ -73,4 +78,12 @@ check flash_bytes "$flash"
 check ram_bytes "$ram"
 check max_stack_frame_bytes "$worst_frame"
 check stack_bytes "$stack_size"
+# Measured budgets: every other key of the budgets file, in its order.
+for key in $(awk '!/^#/ && NF >= 2 { print $1 }' "$budgets"); do
+  case "$key" in flash_bytes|ram_bytes|max_stack_frame_bytes|stack_bytes) continue ;; esac
+  if [ -z "$measured" ]; then echo "budget.sh: '$key' is a measured budget: pass --measured FILE" >&2; over=1; continue; fi
+  value=$(awk -v k="$key" '$1 == k { print $2 }' "$measured")
+  if [ -z "$value" ]; then echo "budget.sh: '$measured' has no measurement '$key'" >&2; over=1; continue; fi
+  check "$key" "$value"
+done
 exit "$over"

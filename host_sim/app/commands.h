@@ -28,6 +28,8 @@ void add_render_command(CLI::App& app, ExitStatus& exit);
 void add_rollout_command(CLI::App& app, ExitStatus& exit);
 void add_features_command(CLI::App& app, ExitStatus& exit);
 void add_net_command(CLI::App& app, ExitStatus& exit);
+void add_export_command(CLI::App& app, ExitStatus& exit);
+void add_quant_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

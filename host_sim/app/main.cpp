@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   sf::app::add_rollout_command(app, exit);
   sf::app::add_features_command(app, exit);
   sf::app::add_net_command(app, exit);
+  sf::app::add_export_command(app, exit);
+  sf::app::add_quant_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -59,3 +59,4 @@ add_test(NAME firmware.no_allocator_linked
 # int8 instruction-count benchmark (tools/qemu_icount/icount.py): random weights, per-layer marks.
 slowfeat_board_image(quant_bench SOURCES quant_bench_main.cpp LIBS firmware_core)
 slowfeat_board_image(quant_bench_compact SOURCES quant_bench_main.cpp LIBS firmware_core DEFINES SF_BENCH_COMPACT)
+include(controller.cmake)

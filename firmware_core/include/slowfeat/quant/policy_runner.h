@@ -29,6 +29,8 @@ class PolicyRunner {
   // every run(); `m` must outlive the runner (its arrays are read in place).
   Status init(const QuantPolicy& m, Span<uint8_t> arena, KernelPath path);
   Status init(const QuantPolicy& m, Span<uint8_t> arena) { return init(m, arena, best_kernel_path()); }
+  // With a plan other than plan_for(m, path) (tests: a plan without in-place convolutions).
+  Status init_with_plan(const QuantPolicy& m, Span<uint8_t> arena, KernelPath path, const ArenaPlan& plan);
   void set_step_hook(StepHook hook, void* context) {
     hook_ = hook;
     hook_context_ = context;

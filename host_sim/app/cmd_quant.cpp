@@ -1,0 +1,167 @@
+// `slowfeat quant`: the int8 policy on the host.
+//   slowfeat quant record  --out DIR [--task primary|secondary|both] [--frames-per-task N] [--seed S]
+//                          [--random-fraction F]        frames of the twin with the steps between them:
+//                          DIR/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy
+//   slowfeat quant forward --model policy.sfb --frames frames.npy [--out q.npy] [--raw out.bin]
+//                          [--path portable|avx512-vnni]  int8 Q-values (raw: the controller's record)
+//   slowfeat quant compare RUN_DIR|WEIGHTS --model policy.sfb --frames frames.npy [--tasks task.npy]
+//                          [--json out.json]            int8 vs float: greedy agreement, Q error
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/frame_recorder.h"
+#include "slowfeat/host/npy.h"
+#include "slowfeat/host/quant_policy.h"
+
+namespace sf {
+namespace app {
+
+namespace {
+
+struct QuantOptions {
+  std::string out, task = "both", model, frames, raw, path = "best", input, tasks, json;
+  size_t frames_per_task = 1024;
+  uint64_t seed = 1;
+  double random_fraction = 0.3;
+};
+
+quant::KernelPath parse_path(const std::string& s) {
+  if (s == "best") return quant::best_kernel_path();
+  for (quant::KernelPath p : {quant::KernelPath::kPortable, quant::KernelPath::kArmDsp, quant::KernelPath::kAvx512Vnni}) {
+    if (s == quant::kernel_path_name(p)) {
+      if (!quant::kernel_path_available(p)) throw UsageError("--path: '" + s + "' is not compiled into this build");
+      return p;
+    }
+  }
+  throw UsageError("--path: unknown kernel path '" + s + "' (best, portable, avx512-vnni)");
+}
+
+void run_record(const QuantOptions& o) {
+  host::RecordOptions r;
+  if (o.task == "primary") r.tasks = {sim::Task::kPrimary};
+  else if (o.task == "secondary") r.tasks = {sim::Task::kSecondary};
+  else if (o.task != "both") throw UsageError("--task: unknown task '" + o.task + "' (primary, secondary, both)");
+  if (o.frames_per_task == 0) throw UsageError("--frames-per-task: must be >= 1");
+  r.frames_per_task = o.frames_per_task;
+  r.seed = o.seed;
+  r.random_fraction = o.random_fraction;
+  const host::RecordedFrames rec = host::record_frames(r);
+  const size_t n = rec.frames.count;
+  host::make_directories(o.out);
+  host::write_npy<uint8_t>(o.out + "/frames.npy", {n, 64, 64, 3}, rec.frames.data.data());
+  host::write_npy<int32_t>(o.out + "/task.npy", {n}, rec.task.data());
+  host::write_npy<int32_t>(o.out + "/episode.npy", {n}, rec.episode.data());
+  host::write_npy<int32_t>(o.out + "/action.npy", {n}, rec.action.data());
+  host::write_npy<double>(o.out + "/reward.npy", {n}, rec.reward.data());
+  host::write_npy(o.out + "/terminated.npy", "|b1", {n}, rec.terminated.data(), n);
+  host::write_npy(o.out + "/truncated.npy", "|b1", {n}, rec.truncated.data(), n);
+  host::write_npy<int32_t>(o.out + "/lengths.npy", {rec.lengths.size()}, rec.lengths.data());
+  std::printf("quant record: %zu frames, %zu episodes (%s, %zu per task, seed %llu) -> "
+              "%s/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy\n", n, rec.lengths.size(),
+              o.task.c_str(), o.frames_per_task, static_cast<unsigned long long>(o.seed), o.out.c_str());
+}
+
+void run_forward(const QuantOptions& o) {
+  const host::QuantPolicyHost q = host::QuantPolicyHost::read(o.model);
+  const quant::QuantPolicy& p = q.policy();
+  const host::Frames frames = host::read_frames(o.frames, p.net.shape);
+  const quant::KernelPath path = parse_path(o.path);
+  const host::PolicyOutputs out = host::int8_forward(p, frames, nullptr, path);
+  if (!o.out.empty()) host::write_npy<float>(o.out, {frames.count, out.actions}, out.q.data());
+  if (!o.raw.empty()) {
+    const std::vector<uint8_t> raw = host::raw_outputs(out);
+    host::write_file_atomic(o.raw, raw.data(), raw.size());
+  }
+  std::printf("quant forward: %zu frames through %s (%s path)%s%s%s%s\n", frames.count, o.model.c_str(),
+              quant::kernel_path_name(path), o.out.empty() ? "" : " -> ", o.out.c_str(), o.raw.empty() ? "" : ", raw -> ",
+              o.raw.c_str());
+}
+
+nlohmann::json agreement_json(const host::Agreement& a) {
+  return {{"frames", a.frames}, {"greedy_action_agreement", a.agreement()}, {"max_abs_q_error", a.max_abs_q_error},
+          {"mean_abs_q_error", a.mean_abs_q_error}, {"max_abs_q", a.q_range}};
+}
+
+// Rows of `o` whose task is t.
+host::PolicyOutputs subset(const host::PolicyOutputs& o, const std::vector<int32_t>& task, int32_t t) {
+  host::PolicyOutputs s;
+  s.actions = o.actions;
+  for (size_t i = 0; i < task.size(); ++i) {
+    if (task[i] != t) continue;
+    s.greedy.push_back(o.greedy[i]);
+    s.q.insert(s.q.end(), o.q.begin() + i * o.actions, o.q.begin() + (i + 1) * o.actions);
+  }
+  return s;
+}
+
+void run_compare(const QuantOptions& o) {
+  const host::FloatPolicyHost flt = host::load_float_policy(host::resolve_policy_source(o.input));
+  const host::QuantPolicyHost q = host::QuantPolicyHost::read(o.model);
+  const host::Frames frames = host::read_frames(o.frames, flt.net.shape);
+  if (q.policy().net.shape.actions != flt.net.shape.actions || q.policy().transfer != flt.transfer)
+    throw std::runtime_error("--model '" + o.model + "' is not a quantisation of " + flt.description);
+  const host::PolicyOutputs a = host::int8_forward(q.policy(), frames);
+  const host::PolicyOutputs b = host::float_forward(flt, frames);
+  const host::Agreement all = host::compare(a, b);
+  nlohmann::json j = {{"policy", flt.description}, {"model", o.model}, {"frames_file", o.frames}, {"all", agreement_json(all)}};
+  std::printf("quant compare: %zu frames, greedy agreement %.4f (%zu differ), |dQ| max %.4g mean %.4g (max |Q| %.4g)\n",
+              all.frames, all.agreement(), all.frames - all.same_action, all.max_abs_q_error, all.mean_abs_q_error,
+              all.q_range);
+  if (!o.tasks.empty()) {
+    const host::NpyArray t = host::read_npy(o.tasks);
+    if (!t.holds<int32_t>() || t.size() != frames.count)
+      throw std::runtime_error("--tasks '" + o.tasks + "': expected " + std::to_string(frames.count) + " int32 task ids");
+    const int32_t* tp = t.data<int32_t>(o.tasks);
+    const std::vector<int32_t> task(tp, tp + t.size());
+    for (int32_t id = 0; id < 2; ++id) {
+      const host::Agreement g = host::compare(subset(a, task, id), subset(b, task, id));
+      if (g.frames == 0) continue;
+      const char* name = id == 0 ? "primary" : "secondary";
+      j[name] = agreement_json(g);
+      std::printf("  %-9s %zu frames, greedy agreement %.4f, |dQ| max %.4g mean %.4g\n", name, g.frames, g.agreement(),
+                  g.max_abs_q_error, g.mean_abs_q_error);
+    }
+  }
+  if (!o.json.empty()) host::write_text_atomic(o.json, j.dump(1) + "\n");
+}
+
+}  // namespace
+
+void add_quant_command(CLI::App& app, ExitStatus& /*exit*/) {
+  CLI::App* quant = app.add_subcommand("quant", "The int8 policy on the host: record frames, forward, compare with float");
+  quant->require_subcommand(1);
+  auto o = std::make_shared<QuantOptions>();
+
+  CLI::App* rec = quant->add_subcommand("record", "Record frames of the twin for calibration and checks");
+  rec->add_option("--out", o->out, "output directory")->required();
+  rec->add_option("--task", o->task, "primary | secondary | both")->capture_default_str();
+  rec->add_option("--frames-per-task", o->frames_per_task, "frames per task")->capture_default_str();
+  rec->add_option("--seed", o->seed, "seed of configurations, policy and distractors")->capture_default_str();
+  rec->add_option("--random-fraction", o->random_fraction, "share of uniform random actions")->capture_default_str();
+  rec->callback([o] { run_record(*o); });
+
+  CLI::App* fwd = quant->add_subcommand("forward", "int8 Q-values of frames");
+  fwd->add_option("--model", o->model, "policy.sfb from `slowfeat export`")->required();
+  fwd->add_option("--frames", o->frames, "frames.npy (N x 64 x 64 x 3 uint8)")->required();
+  fwd->add_option("--out", o->out, "q.npy: N x actions float32 (dequantised)");
+  fwd->add_option("--raw", o->raw, "the controller's binary record per frame (q accumulators, hidden, features)");
+  fwd->add_option("--path", o->path, "kernel path: best | portable | avx512-vnni")->capture_default_str();
+  fwd->callback([o] { run_forward(*o); });
+
+  CLI::App* cmp = quant->add_subcommand("compare", "int8 vs float on the same frames");
+  cmp->add_option("input", o->input, "RUN_DIR or weights of the float policy")->required();
+  cmp->add_option("--model", o->model, "policy.sfb")->required();
+  cmp->add_option("--frames", o->frames, "frames.npy")->required();
+  cmp->add_option("--tasks", o->tasks, "task.npy of `quant record` (per-task numbers)");
+  cmp->add_option("--json", o->json, "write the numbers here");
+  cmp->callback([o] { run_compare(*o); });
+}
+
+}  // namespace app
+}  // namespace sf

@@ -1,0 +1,114 @@
+// The int8 policy on the host: where a run's float policy lives, its calibration on recorded
+// frames, post-training quantisation (firmware_core/quant), model files, and batched int8 and
+// float forwards for evaluation and for checking the controller bit for bit.
+// Host code: errors are std::runtime_error naming the file, flag or value at fault.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "slowfeat/features/projection.h"
+#include "slowfeat/host/net_io.h"
+#include "slowfeat/quant/kernels.h"
+#include "slowfeat/quant/model.h"
+#include "slowfeat/quant/quantize.h"
+
+namespace sf {
+namespace host {
+
+// Where the float policy of a weights path or a run directory lives.
+struct PolicySource {
+  std::string weights;       // cnn-model blob, dqn-learner checkpoint or .npy directory of the policy network
+  bool transfer = false;
+  std::string mode;          // transfer mode from run.json ("full", "pca", "sfa", "incsfa")
+  std::string source_model;  // transfer: the frozen source network
+  std::string projection;    // transfer: projection blob ("" with mode "full": identity)
+  std::string how;           // how `weights` was found, for messages
+};
+
+// One place that knows the run-directory layout (adapt it here when the layout changes):
+//  - a file, or a directory holding 0.weight.npy: the weights themselves;
+//  - RUN_DIR: RUN_DIR/evaluation.json "best_checkpoint" (relative to RUN_DIR), else the newest
+//    RUN_DIR/checkpoints/episode-*.sfb; RUN_DIR/run.json "transfer": {"mode", "source_model",
+//    "projection"} (paths relative to RUN_DIR unless absolute) makes it a transfer policy.
+PolicySource resolve_policy_source(const std::string& run_dir_or_weights);
+
+// A float policy in memory.
+struct FloatPolicyHost {
+  CnnModel net;
+  bool transfer = false;
+  CnnModel source;
+  std::vector<uint8_t> projection_memory;
+  features::Projection projection;  // views into projection_memory
+  std::string description;
+
+  quant::FloatPolicy view() const;
+};
+FloatPolicyHost load_float_policy(const PolicySource& s);
+
+// Frames: n x H x W x C uint8 (HWC), as `slowfeat rollout` and `slowfeat quant record` write.
+struct Frames {
+  std::vector<uint8_t> data;
+  size_t count = 0;
+  size_t frame_bytes = 0;
+  const uint8_t* frame(size_t i) const { return data.data() + i * frame_bytes; }
+};
+Frames read_frames(const std::string& npy_path, const nn::CnnShape& expect);
+
+struct CalibrationOptions {
+  quant::CalibrationMethod method = quant::CalibrationMethod::kMinMax;
+  double percentile = 99.99;
+};
+// Activation ranges of the float policy on `frames` (one pass for min/max, two for percentiles).
+quant::PolicyRanges calibrate(const FloatPolicyHost& f, const Frames& frames, const CalibrationOptions& o);
+
+// A quantised policy: owned arrays (from quantisation) or a loaded blob, and its view.
+class QuantPolicyHost {
+ public:
+  static QuantPolicyHost quantize(const FloatPolicyHost& f, const quant::PolicyRanges& r);
+  static QuantPolicyHost read(const std::string& blob_path);
+  const quant::QuantPolicy& policy() const { return policy_; }
+  std::vector<uint8_t> blob() const;
+  void write(const std::string& blob_path) const;
+
+ private:
+  std::shared_ptr<std::vector<uint8_t>> memory_;  // arena of a quantisation, or the blob bytes
+  quant::QuantPolicy policy_{};
+};
+
+// Results of a batched forward, one row per frame.
+struct PolicyOutputs {
+  uint32_t actions = 0, hidden = 0, features = 0;
+  std::vector<float> q;            // [n][actions]
+  std::vector<uint32_t> greedy;    // [n]
+  std::vector<int32_t> q_acc;      // int8 only: exact head accumulators [n][actions]
+  std::vector<int8_t> hidden8;     // int8 only: backbone hidden layer [n][hidden]
+  std::vector<int8_t> features8;   // int8 only: transfer / extra features [n][features]
+};
+
+// The evaluator's API: Q-values of n frames through the int8 policy. `extra` (n x k floats)
+// feeds a network with external features (and must be null otherwise); transfer policies
+// compute their features themselves. Batch-1 kernels in a loop (the controller's code).
+PolicyOutputs int8_forward(const quant::QuantPolicy& p, const Frames& frames, const float* extra = nullptr,
+                           quant::KernelPath path = quant::best_kernel_path());
+// The same frames through the float policy (transfer included).
+PolicyOutputs float_forward(const FloatPolicyHost& f, const Frames& frames, const float* extra = nullptr);
+
+// int8 vs float on the same frames.
+struct Agreement {
+  size_t frames = 0;
+  size_t same_action = 0;
+  double max_abs_q_error = 0.0, mean_abs_q_error = 0.0;
+  double q_range = 0.0;  // max |Q| of the float policy, to put the error in proportion
+  double agreement() const { return frames ? static_cast<double>(same_action) / frames : 0.0; }
+};
+Agreement compare(const PolicyOutputs& int8, const PolicyOutputs& flt);
+
+// The raw per-frame record the controller writes (q_acc int32[actions], hidden int8[hidden],
+// features int8[features], little-endian), for bit-exact comparisons with the board.
+std::vector<uint8_t> raw_outputs(const PolicyOutputs& o);
+
+}  // namespace host
+}  // namespace sf
