@@ -88,6 +88,33 @@ nlohmann::json agreement_json(const host::Agreement& a) {
           {"mean_abs_q_error", a.mean_abs_q_error}, {"max_abs_q", a.q_range}};
 }
 
+// How hard the agreement test is: a policy that always picks one action agrees trivially. The
+// share of the float policy's most common greedy action, and the frames whose float top-2
+// margin is below twice the largest int8 Q error (where rounding could flip the choice).
+struct Difficulty {
+  uint32_t common_action = 0;
+  double common_share = 0.0;
+  size_t close_calls = 0;
+};
+Difficulty difficulty(const host::PolicyOutputs& flt, double max_err) {
+  Difficulty d;
+  std::vector<size_t> count(flt.actions, 0);
+  for (uint32_t g : flt.greedy) ++count[g];
+  for (uint32_t a = 0; a < flt.actions; ++a)
+    if (count[a] > count[d.common_action]) d.common_action = a;
+  d.common_share = flt.greedy.empty() ? 0.0 : static_cast<double>(count[d.common_action]) / flt.greedy.size();
+  for (size_t i = 0; i < flt.greedy.size(); ++i) {
+    float best = -3e38f, second = -3e38f;
+    for (uint32_t a = 0; a < flt.actions; ++a) {
+      const float q = flt.q[i * flt.actions + a];
+      if (q > best) second = best, best = q;
+      else if (q > second) second = q;
+    }
+    d.close_calls += (best - second) < 2.0 * max_err ? 1 : 0;
+  }
+  return d;
+}
+
 // Rows of `o` whose task is t.
 host::PolicyOutputs subset(const host::PolicyOutputs& o, const std::vector<int32_t>& task, int32_t t) {
   host::PolicyOutputs s;
@@ -110,9 +137,14 @@ void run_compare(const QuantOptions& o) {
   const host::PolicyOutputs b = host::float_forward(flt, frames);
   const host::Agreement all = host::compare(a, b);
   nlohmann::json j = {{"policy", flt.description}, {"model", o.model}, {"frames_file", o.frames}, {"all", agreement_json(all)}};
+  const Difficulty diff = difficulty(b, all.max_abs_q_error);
+  j["float_most_common_action"] = {{"action", diff.common_action}, {"share", diff.common_share}};
+  j["close_calls"] = diff.close_calls;
   std::printf("quant compare: %zu frames, greedy agreement %.4f (%zu differ), |dQ| max %.4g mean %.4g (max |Q| %.4g)\n",
               all.frames, all.agreement(), all.frames - all.same_action, all.max_abs_q_error, all.mean_abs_q_error,
               all.q_range);
+  std::printf("  float policy: action %u on %.1f%% of frames; %zu frames with a top-2 margin below 2 max |dQ|\n",
+              diff.common_action, 100.0 * diff.common_share, diff.close_calls);
   if (!o.tasks.empty()) {
     const host::NpyArray t = host::read_npy(o.tasks);
     if (!t.holds<int32_t>() || t.size() != frames.count)

@@ -80,9 +80,25 @@ Status SlowFeatureLearner::observe(uint32_t action, float reward, const int8_t* 
 }
 
 void SlowFeatureLearner::features(const int8_t* state, float* out) {
+  // y = W (x - mean), centred once (Projection::apply centres per output row), then k dot
+  // products of D: the bulk of a gradient step's cost, 2 x batch of them per step.
   const quant::ActQuant& q = c_.state_quant;
-  for (uint32_t i = 0; i < c_.state_dim; ++i) x_[i] = quant::dequantize_value(state[i], q);
-  snapshot_.apply(x_, out);
+  const uint32_t d = c_.state_dim;
+  const float* mean = snapshot_.mean.data();
+  for (uint32_t i = 0; i < d; ++i) x_[i] = quant::dequantize_value(state[i], q) - mean[i];
+  const float* w = snapshot_.matrix.data();
+  for (uint32_t r = 0; r < c_.head.features; ++r, w += d) {
+    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;  // four chains: the FPU's latency, not one long sum
+    uint32_t i = 0;
+    for (; i + 4 <= d; i += 4) {
+      s0 += w[i] * x_[i];
+      s1 += w[i + 1] * x_[i + 1];
+      s2 += w[i + 2] * x_[i + 2];
+      s3 += w[i + 3] * x_[i + 3];
+    }
+    for (; i < d; ++i) s0 += w[i] * x_[i];
+    out[r] = (s0 + s1) + (s2 + s3);
+  }
 }
 
 void SlowFeatureLearner::train() {
