@@ -16,6 +16,13 @@ int main(int argc, char** argv) {
   sf::app::add_rollout_command(app, exit);
   sf::app::add_features_command(app, exit);
   sf::app::add_net_command(app, exit);
+  sf::app::add_train_command(app, exit);
+  sf::app::add_evaluate_command(app, exit);
+  sf::app::add_collect_command(app, exit);
+  sf::app::add_run_command(app, exit);
+  sf::app::add_plan_command(app, exit);
+  sf::app::add_analyze_command(app, exit);
+  sf::app::add_report_command(app, exit);
   sf::app::add_export_command(app, exit);
   sf::app::add_quant_command(app, exit);
   try {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -32,7 +33,9 @@ using nn::kPaperCnn;
 // The controller budgets of the issue: paper <= 32 KiB, compact <= 16 KiB (batch 1, DSP path).
 static_assert(inference_arena_bytes(kPaperCnn, KernelPath::kArmDsp) <= 32u * 1024u, "paper arena budget");
 static_assert(inference_arena_bytes(kCompactCnn, KernelPath::kArmDsp) <= 16u * 1024u, "compact arena budget");
-static_assert(transfer_arena_bytes(nn::with_extra(kCompactCnn, 8), kCompactCnn, KernelPath::kArmDsp) <= 16u * 1024u,
+// Transfer runs two networks on one frame, which must outlive the source CNN (no in-place
+// first convolution): 24 KiB, as firmware_core/budgets_compact_transfer.txt.
+static_assert(transfer_arena_bytes(nn::with_extra(kCompactCnn, 8), kCompactCnn, KernelPath::kArmDsp) <= 24u * 1024u,
               "compact transfer arena budget");
 
 std::string data_dir() { return std::string(SLOWFEAT_SOURCE_DIR) + "/tests/data"; }
@@ -83,7 +86,7 @@ void check_plan(const nn::CnnShape& net, bool transfer, const nn::CnnShape& src,
       if (a.t == tensor_index(PlanTensor::kFrame) && b.t == tensor_index(PlanTensor::kAct1) && b.first == a.last) layer = 0;
       if (a.t + 1 == b.t && b.t <= tensor_index(PlanTensor::kAct3) && a.t >= tensor_index(PlanTensor::kAct1)) layer = b.t - tensor_index(PlanTensor::kAct1);
       if (src_side && a.t + 1 == b.t && b.t <= tensor_index(PlanTensor::kSrcAct3)) layer = b.t - tensor_index(PlanTensor::kSrcAct1);
-      ASSERT_GE(layer, 0) << "tensors " << a.t << " and " << b.t << " overlap while both live";
+      ASSERT_GE(layer, 0) << "tensors " << a.t << " [" << ra.lo << "," << ra.hi << ") and " << b.t << " [" << rb.lo << "," << rb.hi << ") overlap while both live";
       const nn::CnnShape& shp = src_side ? src : net;
       ConvS8Dims d{shp.size_before(layer), shp.size_before(layer), shp.conv_in(layer), shp.conv_out(layer), 3, 2, 1};
       const OverlapWindow w = conv_overlap_window(d);
@@ -353,6 +356,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 TEST(ResolvePolicySource, RunDirectoryLayout) {
   const std::string run = ::testing::TempDir() + "/resolve_run";
+  std::filesystem::remove_all(run);  // a previous run's run.json would change the first answers
   host::make_directories(run + "/checkpoints");
   write_text(run + "/checkpoints/episode-000250.sfb", "x");
   write_text(run + "/checkpoints/episode-001000.sfb", "x");

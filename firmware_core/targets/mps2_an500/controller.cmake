@@ -111,7 +111,10 @@ endfunction()
 
 slowfeat_controller(paper 32768 262144 SF_LEARNER_REPLAY=200)
 slowfeat_controller(compact 16384 196608)
-slowfeat_controller(compact_transfer 16384 196608)
+# The transfer configuration runs two compact networks on one frame: the frame (12 KiB) must
+# outlive the source CNN, so the first convolutions cannot overwrite it in place as they do in
+# a single network; its arena budget is 24 KiB (the 16 KiB target is the compact policy's).
+slowfeat_controller(compact_transfer 24576 196608)
 
 # The budget check must fail when a measured budget (instructions per inference, learning step,
 # arena) is set below the measurement.

@@ -236,9 +236,9 @@ int main() {
     semihost_write("\n");
     return 1;
   }
-  say("memory: inference arena ", static_cast<int64_t>(kPlan.total_bytes), " bytes (planned at compile time)");
+  say("memory: inference arena ", static_cast<int64_t>(kPlan.total_bytes), " bytes (planned at compile time)\n");
   say("memory: learner arena ", static_cast<int64_t>(learner_arena.high_water()), " bytes used of ");
-  say("        ", static_cast<int64_t>(sizeof(g_learner_arena)), " reserved");
+  say("", static_cast<int64_t>(sizeof(g_learner_arena)), " reserved\n");
   say("learner: IncSFA D=", kStateDim, "");
   say(" K=", 2 * SF_LEARNER_K, "");
   say(" k=", SF_LEARNER_K, "");
@@ -326,10 +326,10 @@ int main() {
   }
   (void)sf::board::semihost_close(out);
   sf_icount_mark("io");
-  say("controller: ", n, " frames");
+  say("controller: ", n, " frames\n");
   say("controller: head gradient steps ", grad_steps);
   say("controller: head last loss x1e4 ", static_cast<int64_t>(learner.head().last_loss() * 1e4f));
-  say("controller: head agrees with the int8 policy on ", agree_with_head, " frames");
+  say("controller: head agrees with the int8 policy on ", agree_with_head, " frames\n");
   say("budget: inference_arena_bytes ", static_cast<int64_t>(kPlan.total_bytes));
   say("budget: learner_arena_high_water_bytes ", static_cast<int64_t>(learner_arena.high_water()));
   say("budget: stack_high_water_bytes ", static_cast<int64_t>(stack_high_water()));

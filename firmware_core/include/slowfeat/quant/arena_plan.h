@@ -194,8 +194,12 @@ constexpr int tensor_index(PlanTensor t) { return static_cast<int>(t); }
 constexpr ArenaPlan plan_policy(const nn::CnnShape& net, bool transfer, const nn::CnnShape& source, KernelPath path,
                                 bool inplace = true) {
   using plan_detail::conv_dims;
-  plan_detail::Builder b;
-  ArenaPlan plan;
+  // Value-initialised ({}): with plain default-initialisation, GCC 12 evaluating this function
+  // at run time (not in a constant expression) left some tensors' inplace_of at 0 instead of
+  // their member initialiser -1, so a scratch buffer was placed over the live frame.
+  // ArenaPlan.SafeAndWithinBudgetsForEveryConfiguration catches it.
+  plan_detail::Builder b{};
+  ArenaPlan plan{};
   const int src_steps = transfer ? 5 : 0;  // source conv1..fc1, projection
   const int net0 = src_steps;               // first step of the policy network
   const int steps = src_steps + 5;

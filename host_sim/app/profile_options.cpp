@@ -1,0 +1,81 @@
+#include "profile_options.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "slowfeat/host/files.h"
+
+namespace sf {
+namespace app {
+
+void add_profile_options(CLI::App* cmd, ProfileOptions& o) {
+  cmd->add_option("--profile", o.profile, "quick (every figure in <= 30 min on 2 cores) | paper (the paper's protocol)")
+      ->capture_default_str();
+  cmd->add_option("--config", o.config_file, "settings file (JSON, keys as --list-settings shows)");
+  cmd->add_option("--set", o.sets, "override a setting: key=value (e.g. grid.configs=20,50,100)");
+  cmd->add_option("--seeds", o.seeds, "training seeds per (mode, N) (= grid.seeds)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--out", o.out, "run root directory");
+  cmd->add_flag("--list-settings", o.list, "print every setting of the profile with its value and range");
+}
+
+experiment::ExperimentProfile resolve_profile(const ProfileOptions& o) {
+  try {
+    experiment::ExperimentProfile p = experiment::named_profile(o.profile);
+    experiment::Settings s = experiment::settings_of(p);
+    if (!o.config_file.empty()) {
+      nlohmann::json j = read_config_file(o.config_file);
+      if (j.contains("format") && j.contains("config")) j = j["config"];  // a run root's run.json
+      if (j.contains("profile") && j["profile"] != o.profile)
+        throw UsageError(o.config_file + " is for profile " + j["profile"].dump() + ", --profile is " + o.profile);
+      s.apply(j, o.config_file);
+    }
+    for (const std::string& a : o.sets) s.apply_assignment(a, "--set");
+    if (o.seeds) p.seeds = o.seeds;
+    experiment::validate(p, "settings");
+    return p;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+nlohmann::json read_config_file(const std::string& path) {
+  const std::vector<uint8_t> bytes = host::read_file(path);
+  nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
+  if (j.is_discarded()) throw UsageError(path + ": not valid JSON");
+  return j;
+}
+
+std::string prepare_experiment_root(const ProfileOptions& o, const experiment::ExperimentProfile& p,
+                                    std::unique_ptr<experiment::RunDir>* dir) {
+  if (o.out.empty()) throw UsageError("--out RUN_ROOT is required");
+  const std::string root = std::filesystem::absolute(o.out).lexically_normal().string();
+  *dir = std::make_unique<experiment::RunDir>(root);
+  if ((*dir)->is_foreign())
+    throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
+  (*dir)->create_and_lock();
+  const nlohmann::json config = experiment::to_json(p);
+  if ((*dir)->has_manifest())
+    (*dir)->check_same_job("experiment", config, (*dir)->read_manifest()["config"]);
+  else
+    (*dir)->write_manifest("experiment", config);
+  return root;
+}
+
+std::string self_program() { return std::filesystem::canonical("/proc/self/exe").string(); }
+
+bool prepare_plan(const ProfileOptions& o, const std::string& program, PreparedPlan* out) {
+  out->profile = resolve_profile(o);
+  if (o.list) {
+    std::printf("settings of profile %s:\n%s", out->profile.name.c_str(),
+                experiment::settings_of(out->profile).describe().c_str());
+    return false;
+  }
+  out->root = prepare_experiment_root(o, out->profile, &out->dir);
+  out->jobs = experiment::plan_jobs(out->profile, out->root);
+  experiment::write_plan(out->profile, out->jobs, out->root, program);
+  return true;
+}
+
+}  // namespace app
+}  // namespace sf
