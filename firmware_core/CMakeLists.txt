@@ -21,9 +21,23 @@ add_library(firmware_core STATIC
   src/nn/optim.cpp
   src/nn/optim_bf16.cpp
   src/nn/precision.cpp
+  src/quant/kernels.cpp
+  src/quant/kernels_arm_dsp.cpp
+  src/quant/kernels_avx512.cpp
+  src/quant/model.cpp
+  src/quant/policy_runner.cpp
+  src/quant/quantize.cpp
+  src/quant/requant.cpp
   src/rl/dqn.cpp
+  src/rl/feature_dqn.cpp
   src/rl/replay.cpp
+  src/rl/slow_feature_learner.cpp
 )
+if(CMAKE_CROSSCOMPILING)
+  # The DSP path's inner loops (Thumb-2 assembly; see the file's header).
+  enable_language(ASM)
+  target_sources(firmware_core PRIVATE src/quant/kernels_arm_dsp_loops.S)
+endif()
 target_include_directories(firmware_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                            $<INSTALL_INTERFACE:include>)
 target_compile_options(firmware_core PRIVATE -fno-exceptions -fno-rtti -fstack-usage)
@@ -55,6 +69,10 @@ if(NOT CMAKE_CROSSCOMPILING)
                                 src/features/projection.cpp
                                 PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized"
                                            COMPILE_DEFINITIONS "Eigen=sf_features_Eigen")
+    # The int8 host fast path (AVX-512 VNNI) is compiled for the same instruction set; the
+    # portable int8 path stays baseline so that it is what any host build runs.
+    set_source_files_properties(src/quant/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                                "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized;-Wno-uninitialized")
   endif()
 endif()
 
@@ -64,6 +82,7 @@ add_library(firmware_selftest STATIC
   selftest/core_checks.cpp
   selftest/features_checks.cpp
   selftest/nn_checks.cpp
+  selftest/quant_checks.cpp
 )
 target_include_directories(firmware_selftest PUBLIC selftest)
 target_compile_options(firmware_selftest PRIVATE -fno-exceptions -fno-rtti -fstack-usage)

@@ -98,3 +98,15 @@ target_link_libraries(host_experiment PUBLIC host_sim host_net host_io nlohmann_
 target_link_libraries(slowfeat PRIVATE host_experiment)
 target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_collect.cpp app/cmd_run.cpp
                app/cmd_plan.cpp app/cmd_analyze.cpp app/cmd_report.cpp app/profile_options.cpp app/signals.cpp)
+
+# The int8 policy on the host: run-directory resolution, calibration, quantisation, model files,
+# the C++ export, batched int8/float forwards, recorded frames (slowfeat export / quant).
+add_library(host_quant STATIC
+  src/quant/frame_recorder.cpp
+  src/quant/quant_codegen.cpp
+  src/quant/quant_policy.cpp
+)
+target_include_directories(host_quant PUBLIC include)
+target_link_libraries(host_quant PUBLIC host_net host_sim nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_sources(slowfeat PRIVATE app/cmd_export.cpp app/cmd_quant.cpp)
+target_link_libraries(slowfeat PRIVATE host_quant)

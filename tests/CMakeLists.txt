@@ -192,3 +192,9 @@ slowfeat_test(job_runner_test
 
 # Fuzz targets of the readers of our formats (docs/fuzzing.md).
 add_subdirectory(fuzz)
+
+# int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
+slowfeat_test(quant_test
+  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp
+  LIBS firmware_core host_quant slowfeat_alloc_counter)
+target_include_directories(quant_test PRIVATE quant)

@@ -40,6 +40,8 @@ void add_run_command(CLI::App& app, ExitStatus& exit);
 void add_plan_command(CLI::App& app, ExitStatus& exit);
 void add_analyze_command(CLI::App& app, ExitStatus& exit);
 void add_report_command(CLI::App& app, ExitStatus& exit);
+void add_export_command(CLI::App& app, ExitStatus& exit);
+void add_quant_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

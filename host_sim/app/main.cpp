@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   sf::app::add_plan_command(app, exit);
   sf::app::add_analyze_command(app, exit);
   sf::app::add_report_command(app, exit);
+  sf::app::add_export_command(app, exit);
+  sf::app::add_quant_command(app, exit);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
