@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "alloc_counter.h"
@@ -41,11 +42,18 @@ SlowFeatureLearnerConfig corridor_config() {
   c.state_quant = quant::ActQuant{1.0f / 32.0f, -128};
   c.incsfa.input_dim = kD;
   c.incsfa.output_dim = 6;
-  c.incsfa.whitening_dim = 10;
+  // The code above spans 7 directions (7 position bumps, centred: 6; the goal pair: 1); the
+  // other 9 units are constant. IncSFA must whiten at most that many: a CCIPCA component of a
+  // zero-variance direction has lambda ~ 0, 1/sqrt(lambda) blows its rounding noise up, and
+  // that noise has no derivative, so MCA takes it as the slowest "feature". With
+  // whitening_dim 10 all six features were one such direction at |y| ~ 60 and the head
+  // learned 3 of 10 states; with 7 the features are unit-variance and the goal side is the
+  // first one.
+  c.incsfa.whitening_dim = 7;
   c.head.features = 6;
   c.head.hidden = 32;
   c.head.actions = 3;  // left, right, stay
-  c.head.batch = 32;
+  c.head.batch = 8;    // the controller's default (controller_main.cpp SF_LEARNER_BATCH)
   c.head.gamma = 0.9f;
   c.head.target_update_every = 100;
   c.replay_capacity = 2000;
@@ -55,48 +63,52 @@ SlowFeatureLearnerConfig corridor_config() {
   return c;
 }
 
-// DISABLED: fails on this branch (3 of 10 states right; 7 of 10 with one late snapshot, i.e.
-// learning_starts 4000 and no refresh): the head does not yet learn the corridor from the IncSFA
-// features. Kept compiled so that it can be run by hand (--gtest_also_run_disabled_tests) while
-// the learner is fixed; see /work/runs/notes/helper-int8.md.
-TEST(SlowFeatureLearner, DISABLED_LearnsToWalkTowardTheGoalFromRandomBehaviour) {
+// Learns from `seed`'s random walk; returns how many of the 10 non-terminal states the greedy
+// head walks toward the goal.
+int corridor_states_right(uint64_t seed) {
   const SlowFeatureLearnerConfig cfg = corridor_config();
   std::vector<uint64_t> mem(SlowFeatureLearner::arena_bytes(cfg) / 8 + 1);
   Arena arena(mem.data(), mem.size() * 8);
   SlowFeatureLearner learner;
-  Pcg32 init(1), rng(2), env(3);
-  ASSERT_TRUE(learner.init(cfg, arena, init, rng).is_ok());
+  Pcg32 init(1 + 10 * seed), rng(2 + 10 * seed), env(3 + 10 * seed);
+  EXPECT_TRUE(learner.init(cfg, arena, init, rng).is_ok());
   EXPECT_LE(arena.high_water(), SlowFeatureLearner::arena_bytes(cfg));
   int8_t h[kD];
   for (int episode = 0; episode < 1500; ++episode) {
     int pos = 1 + static_cast<int>(env.below(5));
     const int goal = env.below(2) ? 0 : kCells - 1;
     encode(pos, goal, h);
-    ASSERT_TRUE(learner.begin_episode(h).is_ok());
+    EXPECT_TRUE(learner.begin_episode(h).is_ok());
     for (int t = 0; t < 12; ++t) {
       const uint32_t a = env.below(3);
       if (a == 0 && pos > 0) --pos;
       if (a == 1 && pos < kCells - 1) ++pos;
       const bool term = pos == goal;
       encode(pos, goal, h);
-      ASSERT_TRUE(learner.observe(a, term ? 1.0f : -0.05f, h, term, term || t == 11).is_ok());
+      EXPECT_TRUE(learner.observe(a, term ? 1.0f : -0.05f, h, term, term || t == 11).is_ok());
       if (term) break;
     }
   }
-  ASSERT_TRUE(learner.has_snapshot());
+  EXPECT_TRUE(learner.has_snapshot());
   EXPECT_GT(learner.head().grad_steps(), 1000u);
   // Greedy action in every non-terminal state: toward the goal.
-  int right = 0, total = 0;
+  int right = 0;
   for (int goal : {0, kCells - 1})
     for (int pos = 1; pos < kCells - 1; ++pos) {
       encode(pos, goal, h);
       const uint32_t a = learner.greedy(h);
       right += (goal == 0 && a == 0) || (goal == kCells - 1 && a == 1);
-      ++total;
     }
-  std::printf("corridor: %d of %d states walk toward the goal after %llu gradient steps (loss %.4f)\n", right, total,
-              static_cast<unsigned long long>(learner.head().grad_steps()), learner.head().last_loss());
-  EXPECT_GE(right, total - 1);
+  std::printf("corridor seed %llu: %d of 10 states walk toward the goal after %llu gradient steps (loss %.4f)\n",
+              static_cast<unsigned long long>(seed), right, static_cast<unsigned long long>(learner.head().grad_steps()),
+              learner.head().last_loss());
+  return right;
+}
+
+// Five seeds (environment, replay sampling and initialisation all change), each allowed one
+// state wrong: by hand, seeds 0..19 gave 10/10 in 17 and 9/10 in 3 at batch 8.
+TEST(SlowFeatureLearner, LearnsToWalkTowardTheGoalFromRandomBehaviour) {
+  for (uint64_t seed = 0; seed < 5; ++seed) EXPECT_GE(corridor_states_right(seed), 9) << "seed " << seed;
 }
 
 TEST(SlowFeatureLearner, NoHeapAfterInitAndArgumentChecks) {
