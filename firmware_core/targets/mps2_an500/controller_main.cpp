@@ -41,8 +41,11 @@
 #ifndef SF_LEARNER_REPLAY
 #define SF_LEARNER_REPLAY 1000
 #endif
+// Batch 8: the compact learning step then fits its 1 ms target at 600 MHz (batch 32 does not,
+// models/README.md), and the head still learns the corridor task at batch 8 on every seed tried
+// (tests/quant/learner_test.cpp).
 #ifndef SF_LEARNER_BATCH
-#define SF_LEARNER_BATCH 32
+#define SF_LEARNER_BATCH 8
 #endif
 
 extern "C" uint32_t __stack_limit;  // linker script: the bottom of the reserved stack
