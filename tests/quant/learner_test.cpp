@@ -91,17 +91,23 @@ int corridor_states_right(uint64_t seed) {
   }
   EXPECT_TRUE(learner.has_snapshot());
   EXPECT_GT(learner.head().grad_steps(), 1000u);
-  // Greedy action in every non-terminal state: toward the goal.
+  // Greedy action in every non-terminal state: toward the goal. The features are whitened
+  // (unit variance over the walk): a feature far outside that is amplified noise.
   int right = 0;
+  float feature_max = 0.0f;
   for (int goal : {0, kCells - 1})
     for (int pos = 1; pos < kCells - 1; ++pos) {
       encode(pos, goal, h);
+      float f[6];
+      learner.features(h, f);
+      for (float v : f) feature_max = std::fmax(feature_max, std::fabs(v));
       const uint32_t a = learner.greedy(h);
       right += (goal == 0 && a == 0) || (goal == kCells - 1 && a == 1);
     }
   std::printf("corridor seed %llu: %d of 10 states walk toward the goal after %llu gradient steps (loss %.4f)\n",
               static_cast<unsigned long long>(seed), right, static_cast<unsigned long long>(learner.head().grad_steps()),
               learner.head().last_loss());
+  EXPECT_LT(feature_max, 4.0f) << "slow features of seed " << seed << " are not unit-scale";
   return right;
 }
 
