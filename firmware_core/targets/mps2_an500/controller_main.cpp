@@ -23,6 +23,7 @@
 #include "icount.h"
 #include "policy_model.h"
 #include "semihosting.h"
+#include "stack_guard.h"
 #include "npy_stream.h"
 #include "slowfeat/core/arena.h"
 #include "slowfeat/core/rng.h"
@@ -47,9 +48,6 @@
 #ifndef SF_LEARNER_BATCH
 #define SF_LEARNER_BATCH 8
 #endif
-
-extern "C" uint32_t __stack_limit;  // linker script: the bottom of the reserved stack
-extern "C" uint32_t __stack_top;    // and its top
 
 namespace {
 
@@ -124,20 +122,6 @@ void say(const char* a, int64_t v, const char* end = "\n") {
   semihost_write(end);
 }
 
-// Stack painting: everything below the current frame is filled with a pattern at start; the
-// lowest overwritten word at the end gives the worst stack depth actually reached.
-constexpr uint32_t kPaint = 0x5f5f5f5fu;
-void paint_stack() {
-  uint32_t* p = &__stack_limit;
-  uint32_t* top = static_cast<uint32_t*>(__builtin_frame_address(0)) - 64;  // this frame and a margin stay
-  while (p < top) *p++ = kPaint;
-}
-size_t stack_high_water() {
-  const uint32_t* p = &__stack_limit;
-  while (p < &__stack_top && *p == kPaint) ++p;
-  return static_cast<size_t>(reinterpret_cast<const uint8_t*>(&__stack_top) - reinterpret_cast<const uint8_t*>(p));
-}
-
 void mark_step(void*, const char* step) { sf_icount_mark(step); }
 
 struct Stream {
@@ -179,7 +163,6 @@ struct Stream {
 }  // namespace
 
 int main() {
-  paint_stack();
   char cmdline[512] = {};
   char* argv[8] = {};
   int argc = 0;
@@ -335,6 +318,6 @@ int main() {
   say("controller: head agrees with the int8 policy on ", agree_with_head, " frames\n");
   say("budget: inference_arena_bytes ", static_cast<int64_t>(kPlan.total_bytes));
   say("budget: learner_arena_high_water_bytes ", static_cast<int64_t>(learner_arena.high_water()));
-  say("budget: stack_high_water_bytes ", static_cast<int64_t>(stack_high_water()));
+  say("budget: stack_high_water_bytes ", static_cast<int64_t>(sf::board::stack_high_water_bytes()));
   return 0;
 }
