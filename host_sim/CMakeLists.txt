@@ -103,9 +103,10 @@ target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_c
 add_library(host_quant STATIC
   src/quant/frame_recorder.cpp
   src/quant/quant_codegen.cpp
+  src/quant/quant_evaluation.cpp
   src/quant/quant_policy.cpp
 )
 target_include_directories(host_quant PUBLIC include)
-target_link_libraries(host_quant PUBLIC host_net host_sim nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_link_libraries(host_quant PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
 target_sources(slowfeat PRIVATE app/cmd_export.cpp app/cmd_quant.cpp)
 target_link_libraries(slowfeat PRIVATE host_quant)

@@ -143,6 +143,6 @@ set_tests_properties(app.run_pipeline_end_to_end PROPERTIES TIMEOUT 900)
 
 # int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
 slowfeat_test(quant_test
-  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp
+  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp quant/evaluation_test.cpp
   LIBS firmware_core host_quant slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)

@@ -6,7 +6,11 @@
 //                          [--path portable|avx512-vnni]  int8 Q-values (raw: the controller's record)
 //   slowfeat quant compare RUN_DIR|WEIGHTS --model policy.sfb --frames frames.npy [--tasks task.npy]
 //                          [--json out.json]            int8 vs float: greedy agreement, Q error
+//   slowfeat quant evaluate RUN_DIR --model policy.sfb [--checkpoint episode-NNNNNN] [--out FILE.json]
+//                          the int8 policy by the SPEC 6 protocol on the run's test set, seeds and
+//                          epsilon, beside the run's float results (default out: beside the model)
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,9 +18,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "slowfeat/core/fpu.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/frame_recorder.h"
 #include "slowfeat/host/npy.h"
+#include "slowfeat/host/progress.h"
+#include "slowfeat/host/quant_evaluation.h"
 #include "slowfeat/host/quant_policy.h"
 
 namespace sf {
@@ -25,7 +32,7 @@ namespace app {
 namespace {
 
 struct QuantOptions {
-  std::string out, task = "both", model, frames, raw, path = "best", input, tasks, json;
+  std::string out, task = "both", model, frames, raw, path = "best", input, tasks, json, checkpoint;
   size_t frames_per_task = 1024;
   uint64_t seed = 1;
   double random_fraction = 0.3;
@@ -163,10 +170,38 @@ void run_compare(const QuantOptions& o) {
   if (!o.json.empty()) host::write_text_atomic(o.json, j.dump(1) + "\n");
 }
 
+void print_eval_row(const char* label, const nlohmann::json& t) {
+  std::printf("  %-6s %5.1f (%5.1f / %5.1f)   %5.1f (%5.1f / %5.1f)   %5.1f\n", label, t["all"]["path_pct"]["mean"].get<double>(),
+              t["blocked"]["path_pct"]["mean"].get<double>(), t["free"]["path_pct"]["mean"].get<double>(),
+              t["all"]["success_pct"]["mean"].get<double>(), t["blocked"]["success_pct"]["mean"].get<double>(),
+              t["free"]["success_pct"]["mean"].get<double>(), t["all"]["stuck_pct"]["mean"].get<double>());
+}
+
+void run_evaluate(const QuantOptions& o) {
+  enable_flush_to_zero();
+  host::ProgressLine progress(stderr);
+  const host::Int8RunEvaluation e = host::evaluate_int8_on_run(o.input, o.model, o.checkpoint, &progress);
+  progress.finish();
+  const nlohmann::json j = host::to_json(e);
+  const std::string out =
+      o.out.empty() ? (std::filesystem::path(o.model).parent_path() / "int8_evaluation.json").string() : o.out;
+  host::write_text_atomic(out, j.dump(1) + "\n");
+  std::printf("quant evaluate: %s %s, %u test results x %zu configurations, epsilon %.2f, seed %llu\n", o.input.c_str(),
+              e.checkpoint.c_str(), e.settings.test_results, e.int8.test.empty() ? size_t{0} : size_t{e.int8.test[0].count[0]},
+              static_cast<double>(e.settings.epsilon), static_cast<unsigned long long>(e.settings.seed));
+  std::printf("  %-6s %-23s   %-23s   %s\n", "", "% path (blocked / free)", "success % (blocked/free)", "stuck %");
+  print_eval_row("float", j["float"]["test"]);
+  print_eval_row("int8", j["int8"]["test"]);
+  const nlohmann::json& d = j["int8_minus_float"]["all"];
+  std::printf("  int8 - float: %+.2f points path, %+.2f success, %+.2f stuck\n", d["path_pct"].get<double>(),
+              d["success_pct"].get<double>(), d["stuck_pct"].get<double>());
+  std::printf("results: %s\n", out.c_str());
+}
+
 }  // namespace
 
 void add_quant_command(CLI::App& app, ExitStatus& /*exit*/) {
-  CLI::App* quant = app.add_subcommand("quant", "The int8 policy on the host: record frames, forward, compare with float");
+  CLI::App* quant = app.add_subcommand("quant", "The int8 policy on the host: record frames, forward, compare with float, evaluate");
   quant->require_subcommand(1);
   auto o = std::make_shared<QuantOptions>();
 
@@ -193,6 +228,13 @@ void add_quant_command(CLI::App& app, ExitStatus& /*exit*/) {
   cmp->add_option("--tasks", o->tasks, "task.npy of `quant record` (per-task numbers)");
   cmp->add_option("--json", o->json, "write the numbers here");
   cmp->callback([o] { run_compare(*o); });
+
+  CLI::App* ev = quant->add_subcommand("evaluate", "The int8 policy by the evaluation protocol, beside the run's float results");
+  ev->add_option("input", o->input, "RUN_DIR (evaluated by slowfeat evaluate)")->required();
+  ev->add_option("--model", o->model, "policy.sfb of `slowfeat export RUN_DIR --quantize int8`")->required();
+  ev->add_option("--checkpoint", o->checkpoint, "episode-NNNNNN (default: the run's best by validation)");
+  ev->add_option("--out", o->out, "results JSON (default: int8_evaluation.json beside --model)");
+  ev->callback([o] { run_evaluate(*o); });
 }
 
 }  // namespace app
