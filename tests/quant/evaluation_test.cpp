@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,7 +15,7 @@
 #include "slowfeat/host/frame_recorder.h"
 #include "slowfeat/host/quant_evaluation.h"
 #include "slowfeat/host/quant_policy.h"
-#include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/cnn_shape.h"
 #include "slowfeat/sim/config_sampler.h"
 
 namespace sf {
