@@ -195,6 +195,6 @@ add_subdirectory(fuzz)
 
 # int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
 slowfeat_test(quant_test
-  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp
+  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp quant/evaluation_test.cpp
   LIBS firmware_core host_quant slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)
