@@ -52,6 +52,8 @@ target_link_libraries(firmware_core PUBLIC Eigen3::Eigen)
 # own avx512fintrin.h, hence -Wno-(maybe-)uninitialized for these files; -fno-math-errno lets the
 # Adam loop vectorise its square roots: nothing in slowfeat reads errno.) Set SLOWFEAT_NN_ARCH to "" for a portable host binary.
 if(NOT CMAKE_CROSSCOMPILING)
+  # -Wno-maybe-uninitialized is GCC's only (clang, e.g. the host-fuzz preset, rejects it).
+  set(slowfeat_avx_warnings "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>;-Wno-uninitialized")
   set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
   # The bf16 kernels (layers_bf16.cpp, optim_bf16.cpp) get AVX512-BF16 from a target pragma whatever the
   # -march, so that a portable binary still offers bf16 on hosts that have it (checked at run
@@ -59,20 +61,20 @@ if(NOT CMAKE_CROSSCOMPILING)
   set(slowfeat_nn_sources src/nn/cnn.cpp src/nn/cnn_bf16.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/layers_bf16.cpp
                           src/nn/optim.cpp src/nn/optim_bf16.cpp)
   set_source_files_properties(src/nn/layers_bf16.cpp src/nn/optim_bf16.cpp
-                              PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+                              PROPERTIES COMPILE_OPTIONS "${slowfeat_avx_warnings}")
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(${slowfeat_nn_sources}
-                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized")
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;${slowfeat_avx_warnings}")
     # The feature solvers' covariance accumulation (rank-k updates) and eigen-solves gain 2-3x
     # the same way (docs/features.md). Their Eigen gets its own namespace name through a macro.
     set_source_files_properties(src/features/batch.cpp src/features/incsfa.cpp src/features/moments.cpp
                                 src/features/projection.cpp
-                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;-Wno-maybe-uninitialized;-Wno-uninitialized"
+                                PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;${slowfeat_avx_warnings}"
                                            COMPILE_DEFINITIONS "Eigen=sf_features_Eigen")
     # The int8 host fast path (AVX-512 VNNI) is compiled for the same instruction set; the
     # portable int8 path stays baseline so that it is what any host build runs.
     set_source_files_properties(src/quant/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
-                                "-march=${SLOWFEAT_NN_ARCH};-Wno-maybe-uninitialized;-Wno-uninitialized")
+                                "-march=${SLOWFEAT_NN_ARCH};${slowfeat_avx_warnings}")
   endif()
 endif()
 
