@@ -1,5 +1,7 @@
 #include "slowfeat/quant/model.h"
 
+#include "slowfeat/quant/arena_plan.h"
+
 #include <cstring>
 
 namespace sf {
@@ -49,17 +51,8 @@ bool same_conv(const ConvS8Dims& a, const ConvS8Dims& b) {
          a.stride == b.stride && a.pad == b.pad;
 }
 
-// The layers of `s`, as the quantiser builds them.
-ConvS8Dims expected_conv(const nn::CnnShape& s, int l) {
-  ConvS8Dims d;
-  d.in_h = d.in_w = s.size_before(l);
-  d.in_c = s.conv_in(l);
-  d.out_c = s.conv_out(l);
-  d.kernel = nn::CnnShape::kKernel;
-  d.stride = nn::CnnShape::kStride;
-  d.pad = nn::CnnShape::kPad;
-  return d;
-}
+// The layers of `s`, as the quantiser builds them (the arena plan's own derivation).
+ConvS8Dims expected_conv(const nn::CnnShape& s, int l) { return plan_detail::conv_dims(s, l); }
 
 Status check_cnn(const QuantCnn& n, bool need_head) {
   const nn::CnnShape& s = n.shape;
