@@ -18,6 +18,7 @@ add_library(firmware_core STATIC
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/layers_bf16.cpp
+  src/nn/linear_adam.cpp
   src/nn/optim.cpp
   src/nn/optim_bf16.cpp
   src/nn/precision.cpp
@@ -59,7 +60,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   # -march, so that a portable binary still offers bf16 on hosts that have it (checked at run
   # time); GCC's AVX-512 headers need the warning flags there in any case.
   set(slowfeat_nn_sources src/nn/cnn.cpp src/nn/cnn_bf16.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/layers_bf16.cpp
-                          src/nn/optim.cpp src/nn/optim_bf16.cpp)
+                          src/nn/linear_adam.cpp src/nn/optim.cpp src/nn/optim_bf16.cpp)
   set_source_files_properties(src/nn/layers_bf16.cpp src/nn/optim_bf16.cpp
                               PROPERTIES COMPILE_OPTIONS "${slowfeat_avx_warnings}")
   if(SLOWFEAT_NN_ARCH)

@@ -101,7 +101,7 @@ add_test(NAME app.features.trailing_bytes_refused
 set_tests_properties(app.features.trailing_bytes_refused PROPERTIES FIXTURES_REQUIRED features_cli)
 # The Q-network and the DQN learner (docs/network.md).
 slowfeat_test(nn_test
-  SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp nn/bf16_test.cpp
+  SOURCES nn/cnn_golden_test.cpp nn/gradcheck_test.cpp nn/bf16_test.cpp nn/linear_adam_test.cpp
   LIBS firmware_core host_io)
 target_include_directories(nn_test PRIVATE nn)
 slowfeat_test(rl_test

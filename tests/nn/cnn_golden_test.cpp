@@ -2,6 +2,8 @@
 // same weights (regenerated from Pcg32), forward, Huber loss, gradients, 3 clipped Adam steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -10,6 +12,7 @@
 #include "nn_test_util.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 
 namespace {
@@ -123,6 +126,38 @@ TEST_P(CnnGolden, MatchesPyTorch) {
     const float scale = sf::nn::clip_scale(sf::nn::grad_norm_f32(grads.data(), grads.size()), kClip);
     sf::nn::adam_f32_step(sf::nn::AdamConfig{}, t, scale, params.data(), grads.data(), m.data(), v.data(),
                           params.size());
+  }
+  expect_tensors(s, params.data(), dir + "/after_adam3", sampled);
+
+  // The DQN's fp32 path: fc1's weight gradient formed inside Adam (linear_adam.h), its norm
+  // from the Gram matrices; the same three steps land on the same reference.
+  sf::Pcg32 again(kWeightSeed);
+  sf::nn::cnn_init_params(s, params.data(), again);
+  std::fill(m.begin(), m.end(), 0.0f);
+  std::fill(v.begin(), v.end(), 0.0f);
+  std::fill(grads.begin(), grads.end(), 0.0f);
+  const size_t w0 = s.tensor_offset(6), w1 = s.tensor_offset(7);
+  for (uint64_t t = 1; t <= 3; ++t) {
+    forward();
+    loss_and_dq(s, n, ws.q, a, y.data(), ws.dq);
+    double sq = 0.0;
+    sf::nn::cnn_backward(s, params.data(), n, ws, grads.data(), true, &sq, false);
+    sf::nn::LinearGradFactors f;
+    f.in = s.flat(), f.out = s.hidden, f.ldx = s.flat(), f.ldy = s.head_in(), f.parts = 1;
+    f.x[0] = ws.flat, f.dy[0] = ws.dz, f.n[0] = n;
+    const double fc1_sq = sf::nn::linear_weight_grad_sq(f);
+    if (t == 1) {
+      EXPECT_TRUE(std::all_of(grads.begin() + w0, grads.begin() + w1, [](float g) { return g == 0.0f; }))
+          << "fc1's weight gradient is left to Adam";
+      const float total = static_cast<float>(std::sqrt(sq + fc1_sq));
+      EXPECT_LE(rel_err(&total, norm_ref.data(), 1), kTol);
+    }
+    const float scale = sf::nn::clip_scale(static_cast<float>(std::sqrt(sq + fc1_sq)), kClip);
+    const sf::nn::AdamCoefficients k = sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, t);
+    sf::nn::adam_f32_apply(k, scale, params.data(), grads.data(), m.data(), v.data(), w0, true);
+    sf::nn::adam_f32_apply(k, scale, params.data() + w1, grads.data() + w1, m.data() + w1, v.data() + w1,
+                           s.param_floats() - w1, true);
+    sf::nn::linear_adam_f32(k, scale, f, params.data() + w0, m.data() + w0, v.data() + w0, 0, s.hidden);
   }
   expect_tensors(s, params.data(), dir + "/after_adam3", sampled);
 }

@@ -26,10 +26,10 @@ struct AdamLanes {
         scale(_mm512_set1_ps(grad_scale)) {}
 };
 
-// Updates 16 floats at p, m, v from g (and zeroes them at `clear` unless it is nullptr);
-// returns the new p.
-inline __m512 adam_lanes(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear) {
-  const __m512 gs = _mm512_mul_ps(_mm512_loadu_ps(g), k.scale);
+// Updates 16 floats at p, m, v from the unscaled gradient lanes g; returns the new p. (The
+// gradient may come from memory or straight from a GEMM tile's registers, linear_adam.cpp.)
+inline __m512 adam_lanes_of(const AdamLanes& k, float* p, __m512 g, float* m, float* v) {
+  const __m512 gs = _mm512_mul_ps(g, k.scale);
   const __m512 mi = _mm512_fmadd_ps(_mm512_loadu_ps(m), k.b1, _mm512_mul_ps(k.a1, gs));
   const __m512 vi = _mm512_fmadd_ps(_mm512_loadu_ps(v), k.b2, _mm512_mul_ps(_mm512_mul_ps(k.a2, gs), gs));
   const __m512 den = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), k.inv_sqrt_bc2, k.eps);
@@ -37,15 +37,13 @@ inline __m512 adam_lanes(const AdamLanes& k, float* p, const float* g, float* m,
   _mm512_storeu_ps(m, mi);
   _mm512_storeu_ps(v, vi);
   _mm512_storeu_ps(p, pn);
-  if (clear) _mm512_storeu_ps(clear, _mm512_setzero_ps());
   return pn;
 }
 
 // The same on the lanes of `mask` only (a row's last partial vector); zero elsewhere.
 // Masked stores are slow on some CPUs (Zen), hence two functions, not one with a mask.
-inline __m512 adam_lanes_masked(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear,
-                                __mmask16 mask) {
-  const __m512 gs = _mm512_mul_ps(_mm512_maskz_loadu_ps(mask, g), k.scale);
+inline __m512 adam_lanes_of_masked(const AdamLanes& k, float* p, __m512 g, float* m, float* v, __mmask16 mask) {
+  const __m512 gs = _mm512_mul_ps(g, k.scale);
   const __m512 mi = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, m), k.b1, _mm512_mul_ps(k.a1, gs));
   const __m512 vi = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(mask, v), k.b2, _mm512_mul_ps(_mm512_mul_ps(k.a2, gs), gs));
   const __m512 den = _mm512_fmadd_ps(_mm512_sqrt_ps(vi), k.inv_sqrt_bc2, k.eps);
@@ -53,6 +51,19 @@ inline __m512 adam_lanes_masked(const AdamLanes& k, float* p, const float* g, fl
   _mm512_mask_storeu_ps(m, mask, mi);
   _mm512_mask_storeu_ps(v, mask, vi);
   _mm512_mask_storeu_ps(p, mask, pn);
+  return pn;
+}
+
+// adam_lanes_of with the gradient read from g (and zeroed at `clear` unless it is nullptr).
+inline __m512 adam_lanes(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear) {
+  const __m512 pn = adam_lanes_of(k, p, _mm512_loadu_ps(g), m, v);
+  if (clear) _mm512_storeu_ps(clear, _mm512_setzero_ps());
+  return pn;
+}
+
+inline __m512 adam_lanes_masked(const AdamLanes& k, float* p, const float* g, float* m, float* v, float* clear,
+                                __mmask16 mask) {
+  const __m512 pn = adam_lanes_of_masked(k, p, _mm512_maskz_loadu_ps(mask, g), m, v, mask);
   if (clear) _mm512_mask_storeu_ps(clear, mask, _mm512_setzero_ps());
   return pn;
 }

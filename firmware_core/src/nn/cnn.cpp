@@ -202,7 +202,7 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
 }
 
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate, double* grad_sq) {
+                  bool accumulate, double* grad_sq, bool fc1_weight_grad) {
   if (!cnn_check_call(s, params, n, nullptr, ws, true, grads).is_ok()) return;
   const uint32_t ld = s.head_in();
   // Squared norms per layer, added in a fixed order (the padding between tensors is zero).
@@ -212,9 +212,13 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
                       cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate,
                       want ? &sq[4] : nullptr);
   cnn_hidden_backward(s, n, ws.z, ws.dz);
-  linear_f32_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6), ws.dz,
-                      cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate,
-                      want ? &sq[3] : nullptr);
+  const LinearDims fc1{n, s.flat(), s.hidden, 0, ld};
+  if (fc1_weight_grad)
+    linear_f32_backward(fc1, ws.flat, cnn_tensor(s, params, 6), ws.dz, cnn_tensor(s, grads, 6),
+                        cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate, want ? &sq[3] : nullptr);
+  else
+    linear_f32_backward_input(fc1, cnn_tensor(s, params, 6), ws.dz, cnn_tensor(s, grads, 7), ws.dflat, ws.gemm,
+                              accumulate, want ? &sq[3] : nullptr);
   cnn_unflatten(s, n, ws.dflat, ws.dact[2]);
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);

@@ -432,42 +432,65 @@ void linear_f32_forward(const LinearDims& d, const float* x, const float* w, con
   gemm_f32(Op::kT, Op::kN, d.out, d.batch, d.in, w, d.in, x, d.x_stride(), y, ldy, true, s);
 }
 
-void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
-                         float* dx, GemmScratch& s, bool accumulate, double* grad_sq) {
-  if (x == nullptr || w == nullptr || dy == nullptr || dw == nullptr || db == nullptr || d.x_stride() < d.in ||
-      d.y_stride() < d.out)
-    return;
-  const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
+namespace {
+
+// db (+)= sum_n dy[n]; its squares go to *grad_sq.
+void linear_bias_grad(const LinearDims& d, const float* dy, float* db, bool accumulate, double* grad_sq) {
+  const uint32_t ldy = d.y_stride();
   if (!accumulate)
     for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;
   for (uint32_t n = 0; n < d.batch; ++n) {
     const float* row = dy + static_cast<size_t>(n) * ldy;
     for (uint32_t o = 0; o < d.out; ++o) db[o] += row[o];
   }
+  add_squares(db, d.out, grad_sq);
+}
+
+// dx [N][in] = dy W.
+void linear_input_grad(const LinearDims& d, const float* w, const float* dy, float* dx, GemmScratch& s) {
+  const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
+#if defined(__AVX512F__)
+  // sum_o dy[n][o] W[o][.]: W streamed once per column tile, dy broadcast.
+  (void)s;
+  tiles::gemm_bcast<tiles::F32, 8, 3>(tiles::BcastArgs<tiles::F32>{d.batch, d.in, d.out, dy, ldy, 1, w, d.in, dx, ldx},
+                                       tiles::Epilogue{});
+#else
+  // dx (in x N) = W (in x out) * dy (out x N)
+  gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
+#endif
+}
+
+}  // namespace
+
+void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
+                         float* dx, GemmScratch& s, bool accumulate, double* grad_sq) {
+  if (x == nullptr || w == nullptr || dy == nullptr || dw == nullptr || db == nullptr || d.x_stride() < d.in ||
+      d.y_stride() < d.out)
+    return;
+  const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
 #if defined(__AVX512F__)
   // dW [out][in] (+)= sum_n dy[n][o] x[n][.] in the broadcast form (A(o, n) = dy[n][o]),
   // written once with its squared norm taken on the way (the gradient norm costs no pass).
-  // Accumulating into a zeroed block saves a memset of the 8 MB fc1 gradient per step (the
-  // DQN's Adam zeroes gradients as it reads them).
-  (void)s;
+  // Accumulating into a zeroed block saves a memset of the gradient per step (Adam zeroes
+  // gradients as it reads them).
   double sq = 0.0;
   tiles::gemm_bcast<tiles::F32, 4, 6>(tiles::BcastArgs<tiles::F32>{d.out, d.in, d.batch, dy, 1, ldy, x, ldx, dw, d.in},
                                        tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
   if (grad_sq) *grad_sq += sq;
-  add_squares(db, d.out, grad_sq);
-  if (dx == nullptr) return;
-  // dx [N][in] = sum_o dy[n][o] W[o][.]: W streamed once per column tile, dy broadcast.
-  tiles::gemm_bcast<tiles::F32, 8, 3>(tiles::BcastArgs<tiles::F32>{d.batch, d.in, d.out, dy, ldy, 1, w, d.in, dx, ldx},
-                                       tiles::Epilogue{});
 #else
   // dW (in x out) = x (in x N) * dy^T (N x out).
   gemm_f32(Op::kN, Op::kT, d.in, d.out, d.batch, x, ldx, dy, ldy, dw, d.in, accumulate, s);
   add_squares(dw, static_cast<size_t>(d.in) * d.out, grad_sq);
-  add_squares(db, d.out, grad_sq);
-  if (dx == nullptr) return;
-  // dx (in x N) = W (in x out) * dy (out x N)
-  gemm_f32(Op::kN, Op::kN, d.in, d.batch, d.out, w, d.in, dy, ldy, dx, ldx, false, s);
 #endif
+  linear_bias_grad(d, dy, db, accumulate, grad_sq);
+  if (dx != nullptr) linear_input_grad(d, w, dy, dx, s);
+}
+
+void linear_f32_backward_input(const LinearDims& d, const float* w, const float* dy, float* db, float* dx,
+                               GemmScratch& s, bool accumulate, double* grad_sq) {
+  if (w == nullptr || dy == nullptr || db == nullptr || d.x_stride() < d.in || d.y_stride() < d.out) return;
+  linear_bias_grad(d, dy, db, accumulate, grad_sq);
+  if (dx != nullptr) linear_input_grad(d, w, dy, dx, s);
 }
 
 void relu_f32_forward(float* x, size_t n) {

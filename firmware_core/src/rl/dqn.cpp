@@ -224,13 +224,16 @@ void DqnAgent::train_rows(uint32_t t) {
   }
   task.loss = loss;
   // Accumulate into the gradient block, which Adam (task 0) and the reduction (others) leave
-  // zeroed. With one task the block is then the whole gradient, and its norm comes from the
-  // backward's kernels as they write it (no pass over the 8.5 MB block).
+  // zeroed. With one task the block is then the whole gradient but fc1's weight, and its norm
+  // comes from the backward's kernels as they write it (no pass over the block).
   double* const sq = config_.tasks == 1 ? &task.grad_sq : nullptr;
+  // fc1's weight gradient is left to Adam (run_adam), which forms it from task.learn.flat
+  // and task.learn.dz: the 8 MB tensor is then never written, read and cleared.
 #if SF_NN_BF16
-  if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
+  if (bf16)
+    return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq, false);
 #endif
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq);
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, false);
 }
 
 // Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
@@ -240,15 +243,24 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
   size_t begin, end;
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
   float* g = a.tasks_[0].grads;
-  for (uint32_t other = 1; other < a.config_.tasks; ++other) {
-    float* h = a.tasks_[other].grads;
-    for (size_t i = begin; i < end; ++i) {
-      g[i] += h[i];
-      h[i] = 0.0f;
+  // fc1's weight gradient is not in the block (zero in every task): skip it.
+  const size_t skip0 = a.shape_.tensor_offset(6), skip1 = a.shape_.tensor_offset(7);
+  double sq = 0.0;
+  auto reduce = [&](size_t from, size_t to) {
+    if (from >= to) return;
+    for (uint32_t other = 1; other < a.config_.tasks; ++other) {
+      float* h = a.tasks_[other].grads;
+      for (size_t i = from; i < to; ++i) {
+        g[i] += h[i];
+        h[i] = 0.0f;
+      }
     }
-  }
-  const float norm = nn::grad_norm_f32(g + begin, end - begin);
-  a.partial_norm_[t] = static_cast<double>(norm) * norm;
+    const float norm = nn::grad_norm_f32(g + from, to - from);
+    sq += static_cast<double>(norm) * norm;
+  };
+  reduce(begin, end < skip0 ? end : skip0);
+  reduce(begin > skip1 ? begin : skip1, end);
+  a.partial_norm_[t] = sq;
 }
 
 void DqnAgent::run_adam(void* self, uint32_t t) {
@@ -258,12 +270,22 @@ void DqnAgent::run_adam(void* self, uint32_t t) {
   // bf16: the same update, and the bf16 copy of the new weights written in the same pass.
   if (a.config_.precision == nn::Precision::kBf16)
     return nn::adam_f32_step_bf16(k, a.grad_scale_, a.shape_, a.online_, a.tasks_[0].grads, a.adam_m_, a.adam_v_,
-                                  a.online_bf16_, t, a.config_.tasks);
+                                  a.online_bf16_, t, a.config_.tasks, &a.fc1_factors_);
 #endif
-  size_t begin, end;
-  share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
-  nn::adam_f32_apply(k, a.grad_scale_, a.online_ + begin, a.tasks_[0].grads + begin, a.adam_m_ + begin,
-                     a.adam_v_ + begin, end - begin, true);
+  // Task 0 updates every tensor but fc1's weight (34 K floats on the paper network) from the
+  // block; fc1's rows are shared out, their gradient formed in the update itself.
+  const nn::CnnShape& s = a.shape_;
+  const size_t w0 = s.tensor_offset(6), w1 = s.tensor_offset(7);
+  float* g = a.tasks_[0].grads;
+  if (t == 0) {
+    nn::adam_f32_apply(k, a.grad_scale_, a.online_, g, a.adam_m_, a.adam_v_, w0, true);
+    nn::adam_f32_apply(k, a.grad_scale_, a.online_ + w1, g + w1, a.adam_m_ + w1, a.adam_v_ + w1,
+                       s.param_floats() - w1, true);
+  }
+  const uint32_t tasks = a.config_.tasks;
+  const uint32_t r0 = static_cast<uint32_t>(static_cast<uint64_t>(s.hidden) * t / tasks);
+  const uint32_t r1 = static_cast<uint32_t>(static_cast<uint64_t>(s.hidden) * (t + 1) / tasks);
+  nn::linear_adam_f32(k, a.grad_scale_, a.fc1_factors_, a.online_ + w0, a.adam_m_ + w0, a.adam_v_ + w0, r0, r1);
 }
 
 float DqnAgent::train_step() {
@@ -297,6 +319,24 @@ float DqnAgent::train_step() {
     for (uint32_t t = 0; t < tasks; ++t) sq += partial_norm_[t];
   }
   for (uint32_t t = 0; t < tasks; ++t) loss += tasks_[t].loss;
+  {
+    // fc1's weight gradient, not in the block: its squared norm from the batch's Gram
+    // matrices (linear_adam.h), over the tasks' rows in batch order.
+    nn::LinearGradFactors& f = fc1_factors_;
+    f = nn::LinearGradFactors{};
+    f.in = shape_.flat();
+    f.out = shape_.hidden;
+    f.ldx = shape_.flat();
+    f.ldy = shape_.head_in();
+    f.parts = tasks;
+    const uint32_t b = per_task(config_);
+    for (uint32_t t = 0; t < tasks; ++t) {
+      f.x[t] = tasks_[t].learn.flat;
+      f.dy[t] = tasks_[t].learn.dz;
+      f.n[t] = (t + 1) * b <= config_.batch ? b : config_.batch - t * b;
+    }
+    sq += nn::linear_weight_grad_sq(f);
+  }
   last_grad_norm_ = static_cast<float>(std::sqrt(sq));
   grad_scale_ = config_.grad_clip_norm > 0.0f ? nn::clip_scale(last_grad_norm_, config_.grad_clip_norm) : 1.0f;
   ++adam_t_;

@@ -152,9 +152,11 @@ void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float
 // Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
 // overwritten, or added to with `accumulate`. With `grad_sq`, *grad_sq receives the squared
 // L2 norm of the resulting block, taken as the kernels write it (no extra pass over it).
+// Without `fc1_weight_grad`, fc1's weight gradient (tensor 6) is left untouched and out of
+// grad_sq: the caller forms it inside Adam from ws.flat and ws.dz (linear_adam.h).
 // Does nothing when cnn_check_call(..., true, grads) fails.
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate = false, double* grad_sq = nullptr);
+                  bool accumulate = false, double* grad_sq = nullptr, bool fc1_weight_grad = true);
 
 }  // namespace nn
 }  // namespace sf

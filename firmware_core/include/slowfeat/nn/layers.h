@@ -86,6 +86,10 @@ void linear_f32_forward(const LinearDims& d, const float* x, const float* w, con
 // With `grad_sq`, the squared L2 norm of the resulting dw and db is added to *grad_sq.
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
                          float* dx, GemmScratch& s, bool accumulate = false, double* grad_sq = nullptr);
+// The same without the weight gradient (db, its squared norm, and dx when dx != nullptr),
+// for a caller that forms dW inside its optimizer step (linear_adam.h).
+void linear_f32_backward_input(const LinearDims& d, const float* w, const float* dy, float* db, float* dx,
+                               GemmScratch& s, bool accumulate = false, double* grad_sq = nullptr);
 
 // In place: x = max(x, 0).
 void relu_f32_forward(float* x, size_t n);

@@ -34,6 +34,7 @@
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
+#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/precision.h"
 #include "slowfeat/nn/parallel.h"
@@ -226,6 +227,9 @@ class DqnAgent {
   uint32_t* actions_ = nullptr;
   uint32_t* best_ = nullptr;   // double DQN: argmax of the online net on s'
   double* partial_norm_ = nullptr;
+  // fc1's weight gradient is never stored; Adam forms it from each task's fc1 input
+  // and output gradient (linear_adam.h). Set by train_step() after the backward.
+  nn::LinearGradFactors fc1_factors_{};
   float grad_scale_ = 1.0f;
   uint64_t env_steps_ = 0;
   uint64_t grad_steps_ = 0;

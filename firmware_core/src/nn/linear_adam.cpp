@@ -1,0 +1,150 @@
+#include "slowfeat/nn/linear_adam.h"
+
+#include <cmath>
+#include <limits>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+
+#include "adam_avx512.h"
+#include "linear_grad_tile.h"
+#endif
+
+namespace sf {
+namespace nn {
+
+namespace {
+
+bool factors_ok(const LinearGradFactors& f) {
+  if (f.in == 0 || f.out == 0 || f.parts == 0 || f.parts > LinearGradFactors::kMaxParts) return false;
+  if (f.x_stride() < f.in || f.y_stride() < f.out) return false;
+  for (uint32_t p = 0; p < f.parts; ++p)
+    if (f.n[p] && (f.x[p] == nullptr || f.dy[p] == nullptr)) return false;
+  return true;
+}
+
+// a . b over n floats: 16 partial sums in a fixed order (vectorisable without reassociation).
+double dot(const float* a, const float* b, uint32_t n) {
+  float acc[16] = {};
+  uint32_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int j = 0; j < 16; ++j) acc[j] += a[i + j] * b[i + j];
+  double total = 0.0;
+  for (; i < n; ++i) total += static_cast<double>(a[i]) * b[i];
+  for (float x : acc) total += x;
+  return total;
+}
+
+// Sample j of the concatenated parts: its x and dy rows.
+struct SampleRows {
+  const float* x;
+  const float* dy;
+};
+SampleRows sample(const LinearGradFactors& f, uint32_t j) {
+  uint32_t p = 0;
+  while (j >= f.n[p]) j -= f.n[p++];
+  return SampleRows{f.x[p] + static_cast<size_t>(j) * f.x_stride(), f.dy[p] + static_cast<size_t>(j) * f.y_stride()};
+}
+
+#if defined(__AVX512F__)
+// One R x 16V tile of W at (r0, c0): its gradient in registers, then Adam on W, m, v.
+template <int R, int V>
+void tile(const AdamLanes& k, const LinearGradFactors& f, float* w, float* m, float* v, uint32_t r0, uint32_t c0,
+          __mmask16 last) {
+  __m512 acc[R][V];
+  linear_grad_tile<R, V>(f, r0, c0, last, acc);
+  const size_t in = f.in;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+    const size_t at = static_cast<size_t>(r0 + r) * in + c0;
+#pragma GCC unroll 8
+    for (int c = 0; c < V; ++c) {
+      const size_t i = at + 16 * c;
+      if (c + 1 < V || last == 0xffff)
+        adam_lanes_of(k, w + i, acc[r][c], m + i, v + i);
+      else
+        adam_lanes_of_masked(k, w + i, acc[r][c], m + i, v + i, last);
+    }
+  }
+}
+
+template <int R, int V>
+void dispatch(int r, int c, const AdamLanes& k, const LinearGradFactors& f, float* w, float* m, float* v, uint32_t r0,
+              uint32_t c0, __mmask16 last) {
+  if constexpr (R > 1) {
+    if (r < R) return dispatch<R - 1, V>(r, c, k, f, w, m, v, r0, c0, last);
+  }
+  if constexpr (V > 1) {
+    if (c < V) return dispatch<R, V - 1>(r, c, k, f, w, m, v, r0, c0, last);
+  }
+  tile<R, V>(k, f, w, m, v, r0, c0, last);
+}
+
+// Row tile by row tile, each across the whole row: W, m and v are read and written in
+// address order (R streams each), while the batch's x (128 KiB per 1,024 inputs of 32
+// samples) is re-read from L2 once per row tile.
+constexpr int kRows = 2, kVectors = 8;
+void update(const AdamCoefficients& coef, float grad_scale, const LinearGradFactors& f, float* w, float* m, float* v,
+            uint32_t row0, uint32_t row1) {
+  const AdamLanes k(coef, grad_scale);
+  for (uint32_t r0 = row0; r0 < row1; r0 += kRows) {
+    const int nr = row1 - r0 >= static_cast<uint32_t>(kRows) ? kRows : static_cast<int>(row1 - r0);
+    for (uint32_t c0 = 0; c0 < f.in; c0 += 16 * kVectors) {
+      const uint32_t left = f.in - c0;
+      const int nv = left >= 16u * kVectors ? kVectors : static_cast<int>((left + 15) / 16);
+      dispatch<kRows, kVectors>(nr, nv, k, f, w, m, v, r0, c0, linear_grad_lanes(left - 16u * (nv - 1)));
+    }
+  }
+}
+#else
+// Portable: element by element, the arithmetic of adam_f32_apply's scalar loop.
+void update(const AdamCoefficients& k, float grad_scale, const LinearGradFactors& f, float* w, float* m, float* v,
+            uint32_t row0, uint32_t row1) {
+  const size_t ldx = f.x_stride(), ldy = f.y_stride();
+  for (uint32_t o = row0; o < row1; ++o) {
+    for (uint32_t i = 0; i < f.in; ++i) {
+      float g = 0.0f;
+      for (uint32_t p = 0; p < f.parts; ++p)
+        for (uint32_t s = 0; s < f.n[p]; ++s) g += f.dy[p][s * ldy + o] * f.x[p][s * ldx + i];
+      g *= grad_scale;
+      const size_t at = static_cast<size_t>(o) * f.in + i;
+      const float mi = k.b1 * m[at] + k.a1 * g;
+      const float vi = k.b2 * v[at] + k.a2 * g * g;
+      m[at] = mi;
+      v[at] = vi;
+      w[at] -= k.step * mi / (std::sqrt(vi) * k.inv_sqrt_bc2 + k.eps);
+    }
+  }
+}
+#endif
+
+}  // namespace
+
+double linear_weight_grad_sq(const LinearGradFactors& f) {
+  if (!factors_ok(f)) return std::numeric_limits<double>::quiet_NaN();
+  uint32_t total = 0;
+  for (uint32_t p = 0; p < f.parts; ++p) total += f.n[p];
+  // sum over sample pairs (j, l) of (dy_j . dy_l)(x_j . x_l): the diagonal once, each
+  // off-diagonal pair twice.
+  double sq = 0.0;
+  for (uint32_t j = 0; j < total; ++j) {
+    const SampleRows a = sample(f, j);
+    for (uint32_t l = 0; l <= j; ++l) {
+      const SampleRows b = sample(f, l);
+      const double term = dot(a.dy, b.dy, f.out) * dot(a.x, b.x, f.in);
+      sq += l == j ? term : 2.0 * term;
+    }
+  }
+  return sq < 0.0 ? 0.0 : sq;  // rounding can leave a zero gradient's sum slightly negative
+}
+
+void linear_adam_f32(const AdamCoefficients& k, float grad_scale, const LinearGradFactors& f, float* w, float* m,
+                     float* v, uint32_t row0, uint32_t row1) {
+  if (!factors_ok(f) || w == nullptr || m == nullptr || v == nullptr || row0 > row1 || row1 > f.out ||
+      !std::isfinite(grad_scale))
+    return;
+  update(k, grad_scale, f, w, m, v, row0, row1);
+}
+
+}  // namespace nn
+}  // namespace sf
