@@ -35,6 +35,7 @@
 #include "slowfeat/nn/cnn_shape.h"
 #include "slowfeat/nn/gemm.h"
 #include "slowfeat/nn/layers.h"
+#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/parallel.h"
 #include "slowfeat/rl/dqn.h"
@@ -912,6 +913,60 @@ void linear_f32_backward() {
   EXPECT_TRUE(all_equal(dx, 6, kSentinel));
 }
 
+void linear_f32_backward_input() {
+  sf::nn::GemmScratch s;
+  float w[6] = {1, 1, 1, 1, 1, 1}, dy[4] = {1, 1, 1, 1};
+  float db[2] = {kSentinel, kSentinel}, dx[6];
+  for (float& e : dx) e = kSentinel;
+  sf::nn::linear_f32_backward_input(sf::nn::LinearDims{2, 3, 2, 2, 0}, w, dy, db, dx, s);  // ldx < in
+  sf::nn::linear_f32_backward_input(sf::nn::LinearDims{2, 3, 2, 0, 1}, w, dy, db, dx, s);  // ldy < out
+  sf::nn::linear_f32_backward_input(sf::nn::LinearDims{2, 3, 2}, nullptr, dy, db, dx, s);
+  sf::nn::linear_f32_backward_input(sf::nn::LinearDims{2, 3, 2}, w, nullptr, db, dx, s);
+  sf::nn::linear_f32_backward_input(sf::nn::LinearDims{2, 3, 2}, w, dy, nullptr, dx, s);
+  EXPECT_TRUE(all_equal(db, 2, kSentinel));
+  EXPECT_TRUE(all_equal(dx, 6, kSentinel));
+}
+
+// Factors of a 2-sample, 3-input, 2-output weight gradient.
+sf::nn::LinearGradFactors good_factors(const float* x, const float* dy) {
+  sf::nn::LinearGradFactors f;
+  f.in = 3, f.out = 2, f.parts = 1;
+  f.x[0] = x, f.dy[0] = dy, f.n[0] = 2;
+  return f;
+}
+
+std::vector<sf::nn::LinearGradFactors> bad_factors(const float* x, const float* dy) {
+  std::vector<sf::nn::LinearGradFactors> bad(6, good_factors(x, dy));
+  bad[0].parts = 0;
+  bad[1].parts = sf::nn::LinearGradFactors::kMaxParts + 1;
+  bad[2].x[0] = nullptr;
+  bad[3].dy[0] = nullptr;
+  bad[4].ldx = 2;  // below in
+  bad[5].in = 0;
+  return bad;
+}
+
+void linear_weight_grad_sq() {
+  const float x[6] = {1, 2, 3, 4, 5, 6}, dy[4] = {1, -1, 2, 0.5f};
+  for (const sf::nn::LinearGradFactors& f : bad_factors(x, dy)) EXPECT_TRUE(std::isnan(sf::nn::linear_weight_grad_sq(f)));
+}
+
+void linear_adam_f32() {
+  const float x[6] = {1, 2, 3, 4, 5, 6}, dy[4] = {1, -1, 2, 0.5f};
+  float w[6], m[6], v[6];
+  for (float* p : {w, m, v})
+    for (int i = 0; i < 6; ++i) p[i] = kSentinel;
+  const sf::nn::AdamCoefficients k = sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 1);
+  for (const sf::nn::LinearGradFactors& f : bad_factors(x, dy)) sf::nn::linear_adam_f32(k, 1.0f, f, w, m, v, 0, 2);
+  const sf::nn::LinearGradFactors f = good_factors(x, dy);
+  sf::nn::linear_adam_f32(k, 1.0f, f, w, m, v, 0, 3);  // rows past the tensor
+  sf::nn::linear_adam_f32(k, 1.0f, f, w, m, v, 2, 1);  // a range given backwards
+  sf::nn::linear_adam_f32(k, kNaN, f, w, m, v, 0, 2);
+  sf::nn::linear_adam_f32(k, 1.0f, f, nullptr, m, v, 0, 2);
+  sf::nn::linear_adam_f32(k, 1.0f, f, w, m, nullptr, 0, 2);
+  for (const float* p : {w, m, v}) EXPECT_TRUE(all_equal(p, 6, kSentinel));
+}
+
 void relu_f32_forward() { sf::nn::relu_f32_forward(nullptr, 10); }  // no crash
 void relu_f32_backward() {
   float dy[2] = {kSentinel, kSentinel};
@@ -1272,6 +1327,9 @@ const EntryPointCase kCases[] = {
     {"sf::nn::conv2d_f32_backward", conv2d_f32_backward},
     {"sf::nn::linear_f32_forward", linear_f32_forward},
     {"sf::nn::linear_f32_backward", linear_f32_backward},
+    {"sf::nn::linear_f32_backward_input", linear_f32_backward_input},
+    {"sf::nn::linear_weight_grad_sq", linear_weight_grad_sq},
+    {"sf::nn::linear_adam_f32", linear_adam_f32},
     {"sf::nn::relu_f32_forward", relu_f32_forward},
     {"sf::nn::relu_f32_backward", relu_f32_backward},
     {"sf::nn::huber_f32_forward", huber_f32_forward},
