@@ -11,6 +11,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/host/thread_pool.h"
 #include "slowfeat/nn/cnn.h"
+#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/rl/dqn.h"
 
@@ -93,7 +94,9 @@ BENCHMARK(BM_TrainStepBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseR
 
 // The train step's parts, one at a time, on the paper network at batch 32 after a forward
 // and backward (docs/network.md's profile): 0-2 conv layer l forward, 3-5 conv layer l-3
-// backward, 6 fc1 forward, 7 fc1 backward, 8 Adam over the whole block.
+// backward, 6 fc1 forward, 7 fc1 backward, 8 Adam over the whole block, 9 the DQN's fc1
+// Adam with the weight gradient formed inside it (linear_adam.h), 10 that gradient's norm
+// from the Gram matrices.
 void BM_Part(benchmark::State& state) {
   sf::enable_flush_to_zero();
   const int part = static_cast<int>(state.range(0));
@@ -139,14 +142,26 @@ void BM_Part(benchmark::State& state) {
                                   cnn_tensor(kShape, p, 6), ws.dz, cnn_tensor(kShape, g, 6), cnn_tensor(kShape, g, 7),
                                   ws.dflat, ws.gemm, true);
       flops = 4.0 * n * kShape.flat() * kShape.hidden;
-    } else {
+    } else if (part == 8) {
       sf::nn::adam_f32_step(sf::nn::AdamConfig{}, 1, 0.5f, params.data(), grads.data(), m.data(), v.data(), pf);
+    } else {
+      sf::nn::LinearGradFactors f;
+      f.in = kShape.flat(), f.out = kShape.hidden, f.ldy = kShape.head_in(), f.parts = 1;
+      f.x[0] = ws.flat, f.dy[0] = ws.dz, f.n[0] = n;
+      const size_t w0 = kShape.tensor_offset(6);
+      if (part == 9) {
+        sf::nn::linear_adam_f32(sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 1), 0.5f, f, params.data() + w0,
+                                m.data() + w0, v.data() + w0, 0, kShape.hidden);
+        flops = 2.0 * n * kShape.flat() * kShape.hidden;
+      } else {
+        benchmark::DoNotOptimize(sf::nn::linear_weight_grad_sq(f));
+      }
     }
     benchmark::ClobberMemory();
   }
   state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_Part)->DenseRange(0, 8)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Part)->DenseRange(0, 10)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

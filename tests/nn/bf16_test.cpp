@@ -6,7 +6,6 @@
 // Skipped, with the reason, on hosts without AVX512-BF16.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -19,9 +18,6 @@
 #include "slowfeat/nn/bf16.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
-#include "slowfeat/nn/gemm.h"
-#include "slowfeat/nn/layers.h"
-#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/precision.h"
 
@@ -427,44 +423,6 @@ TEST(Bf16, FusedAdamStepMatchesFloat32StepAndConversion) {
     EXPECT_EQ(vt, v);
     EXPECT_EQ(gt, std::vector<float>(pf, 0.0f));
     EXPECT_TRUE(same_words(w)) << tasks << " task(s)";
-  }
-
-  // fc1's weight gradient formed in the pass from the batch (the DQN's path, linear_adam.h),
-  // in two parts as two tasks hand it over: the bits of the step on the stored gradient, and
-  // the stored block's fc1 part is neither read nor cleared (NaN there stays NaN).
-  const uint32_t batch = 5, split = 2;
-  std::vector<float> x = randn(static_cast<size_t>(batch) * s.flat(), rng, 1.0f), dy = randn(batch * s.hidden, rng, 0.1f);
-  for (float& e : x) e = e > 0.0f ? e : 0.0f;
-  std::vector<float> stored = g0, db(s.hidden);
-  sf::nn::GemmScratch scratch;
-  sf::test::OwnedArena gemm_mem(sf::nn::GemmScratch::arena_bytes(1u << 16, 1u << 16));
-  ASSERT_TRUE(scratch.init(gemm_mem.arena, 1u << 16, 1u << 16).is_ok());
-  sf::nn::linear_f32_backward(sf::nn::LinearDims{batch, s.flat(), s.hidden}, x.data(), p0.data() + s.tensor_offset(6),
-                              dy.data(), stored.data() + s.tensor_offset(6), db.data(), nullptr, scratch);
-  std::vector<float> pr = p0, mr = m0, vr = v0;
-  sf::nn::adam_f32_step_and_clear(sf::nn::AdamConfig{}, 7, 0.75f, pr.data(), stored.data(), mr.data(), vr.data(), pf);
-  sf::nn::cnn_bf16_convert(s, pr.data(), want);
-  sf::nn::LinearGradFactors f;
-  f.in = s.flat(), f.out = s.hidden, f.parts = 2;
-  f.x[0] = x.data(), f.dy[0] = dy.data(), f.n[0] = split;
-  f.x[1] = x.data() + static_cast<size_t>(split) * s.flat(), f.dy[1] = dy.data() + split * s.hidden, f.n[1] = batch - split;
-  for (uint32_t tasks : {1u, 2u}) {
-    std::vector<float> pt = p0, gt = g0, mt = m0, vt = v0;
-    std::fill(gt.begin() + s.tensor_offset(6), gt.begin() + s.tensor_offset(7), std::nanf(""));
-    sf::nn::CnnBf16Weights& w = tasks == 1 ? got1 : got2;
-    for (uint32_t t = 0; t < tasks; ++t)
-      sf::nn::adam_f32_step_bf16(k, 0.75f, s, pt.data(), gt.data(), mt.data(), vt.data(), w, t, tasks, &f);
-    EXPECT_EQ(pt, pr) << "fused fc1 gradient, " << tasks << " task(s)";
-    EXPECT_EQ(mt, mr);
-    EXPECT_EQ(vt, vr);
-    for (size_t i = 0; i < pf; ++i) {
-      const bool fc1 = i >= s.tensor_offset(6) && i < s.tensor_offset(7);
-      if (fc1 ? !std::isnan(gt[i]) : gt[i] != 0.0f) {
-        ADD_FAILURE() << "gradient element " << i << " is " << gt[i];
-        break;
-      }
-    }
-    EXPECT_TRUE(same_words(w)) << "fused fc1 gradient, " << tasks << " task(s)";
   }
 }
 

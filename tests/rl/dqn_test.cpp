@@ -394,12 +394,7 @@ TEST(Dqn, PrecisionRoundTripsThroughCheckpointsAndResumesAcross) {
   run(f.agent, env, env_rng3, 80, in_ep3);
   EXPECT_EQ(f.agent.grad_steps(), a.agent.grad_steps());
   EXPECT_NE(0, std::memcmp(f.agent.online(), a.agent.online(), s.param_bytes()));
-  // "Close" on the scale of a trajectory: on this tiny network one bf16 step's update differs
-  // from the fp32 one by 1-33% per tensor (ReLUs flipped by the bf16 forward), and greedy
-  // actions that flip then change the data. Measured after these 80 steps: 0.02 with fc1's
-  // dW as a bf16 product, 0.08 with it formed in float32 inside Adam (now). A state that
-  // did not load would be at ~1.
-  EXPECT_LT(sf::test::rel_err(f.agent.online(), a.agent.online(), s.param_floats()), 0.15);
+  EXPECT_LT(sf::test::rel_err(f.agent.online(), a.agent.online(), s.param_floats()), 5e-2);
   const std::vector<uint8_t> blob32 = save(f.agent, false);
   const sf::Result<sf::nn::Precision> p32 = DqnAgent::saved_precision(sf::Span<const uint8_t>(blob32.data(), blob32.size()));
   ASSERT_TRUE(p32.is_ok());

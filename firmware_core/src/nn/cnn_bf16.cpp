@@ -94,7 +94,7 @@ void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weigh
 }
 
 void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
-                       CnnBf16Scratch& scratch, float* grads, bool accumulate, double* grad_sq, bool fc1_weight_grad) {
+                       CnnBf16Scratch& scratch, float* grads, bool accumulate, double* grad_sq) {
   const uint32_t ld = s.head_in();
   double sq[5] = {};
   double* const want = grad_sq ? sq : nullptr;
@@ -102,8 +102,7 @@ void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weig
                       cnn_tensor(s, grads, 8), cnn_tensor(s, grads, 9), ws.dz, ws.gemm, accumulate,
                       want ? &sq[4] : nullptr);
   cnn_hidden_backward(s, n, ws.z, ws.dz);
-  linear_bf16_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1_t, ws.dz,
-                       fc1_weight_grad ? cnn_tensor(s, grads, 6) : nullptr,
+  linear_bf16_backward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, w.fc1_t, ws.dz, cnn_tensor(s, grads, 6),
                        cnn_tensor(s, grads, 7), ws.dflat, scratch.words, accumulate, want ? &sq[3] : nullptr);
   cnn_unflatten(s, n, ws.dflat, ws.dact[2]);
   for (int l = 2; l >= 0; --l) {

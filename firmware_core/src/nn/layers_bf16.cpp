@@ -178,16 +178,14 @@ void linear_bf16_backward(const LinearDims& d, const float* x, const uint32_t* w
   uint32_t* x_p = scratch;                                  // [nw][in]: pairs of samples
   uint32_t* dy_p = x_p + static_cast<size_t>(nw) * d.in;    // [nw][out]
   uint32_t* dy_w = dy_p + static_cast<size_t>(nw) * d.out;  // [N][ow]: pairs of outputs
-  if (dw != nullptr) {  // (nullptr: the caller forms dW in its Adam step, linear_adam.h)
-    bf16_pack_row_pairs(x, ldx, d.batch, d.in, x_p, d.in);
-    bf16_pack_row_pairs(dy, ldy, d.batch, d.out, dy_p, d.out);
-    // dW[o][i] (+)= sum_n dy[n][o] x[n][i]: A(o, j) = dy_p[j][o]; C written once, row by row,
-    // its squared norm taken on the way.
-    double sq = 0.0;
-    tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{d.out, d.in, nw, dy_p, 1, d.out, x_p, d.in, dw, d.in},
-                                  tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
-    if (grad_sq) *grad_sq += sq;
-  }
+  bf16_pack_row_pairs(x, ldx, d.batch, d.in, x_p, d.in);
+  bf16_pack_row_pairs(dy, ldy, d.batch, d.out, dy_p, d.out);
+  // dW[o][i] (+)= sum_n dy[n][o] x[n][i]: A(o, j) = dy_p[j][o]; C written once, row by row,
+  // its squared norm taken on the way.
+  double sq = 0.0;
+  tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{d.out, d.in, nw, dy_p, 1, d.out, x_p, d.in, dw, d.in},
+                                tiles::Epilogue{nullptr, false, accumulate, grad_sq ? &sq : nullptr}, true);
+  if (grad_sq) *grad_sq += sq;
   add_squares(db, d.out, grad_sq);
   if (dx == nullptr) return;
   // dx[n][i] = sum_o dy[n][o] W[o][i]: A(n, j) = dy_w[n][j], B = W's pair words.

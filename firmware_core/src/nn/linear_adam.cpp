@@ -7,7 +7,6 @@
 #include <immintrin.h>
 
 #include "adam_avx512.h"
-#include "linear_grad_tile.h"
 #endif
 
 namespace sf {
@@ -23,8 +22,26 @@ bool factors_ok(const LinearGradFactors& f) {
   return true;
 }
 
-// a . b over n floats: 16 partial sums in a fixed order (vectorisable without reassociation).
+#if defined(__AVX512F__)
+inline __mmask16 lanes(uint32_t n) { return static_cast<__mmask16>(n >= 16 ? 0xffffu : (1u << n) - 1u); }
+#endif
+
+// a . b over n floats in a fixed order: 64 partial sums (four vectors, for the FMA latency)
+// on AVX-512, else 16 (vectorisable without reassociation).
 double dot(const float* a, const float* b, uint32_t n) {
+#if defined(__AVX512F__)
+  __m512 acc[4] = {_mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps()};
+  uint32_t i = 0;
+  for (; i + 64 <= n; i += 64)
+    for (int q = 0; q < 4; ++q)
+      acc[q] = _mm512_fmadd_ps(_mm512_loadu_ps(a + i + 16 * q), _mm512_loadu_ps(b + i + 16 * q), acc[q]);
+  for (; i + 16 <= n; i += 16) acc[0] = _mm512_fmadd_ps(_mm512_loadu_ps(a + i), _mm512_loadu_ps(b + i), acc[0]);
+  if (i < n) {
+    const __mmask16 m = lanes(n - i);
+    acc[1] = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, a + i), _mm512_maskz_loadu_ps(m, b + i), acc[1]);
+  }
+  return static_cast<double>(_mm512_reduce_add_ps(_mm512_add_ps(_mm512_add_ps(acc[0], acc[1]), _mm512_add_ps(acc[2], acc[3]))));
+#else
   float acc[16] = {};
   uint32_t i = 0;
   for (; i + 16 <= n; i += 16)
@@ -33,6 +50,7 @@ double dot(const float* a, const float* b, uint32_t n) {
   for (; i < n; ++i) total += static_cast<double>(a[i]) * b[i];
   for (float x : acc) total += x;
   return total;
+#endif
 }
 
 // Sample j of the concatenated parts: its x and dy rows.
@@ -47,13 +65,55 @@ SampleRows sample(const LinearGradFactors& f, uint32_t j) {
 }
 
 #if defined(__AVX512F__)
+// One R x 16V register tile of the weight gradient: one FMA per sample in sample order from
+// zero, dy broadcast and rows of x as lanes (the per-element order of linear_f32_backward's dW).
+template <int R, int V>
+inline void linear_grad_tile(const LinearGradFactors& f, uint32_t r0, uint32_t c0, __mmask16 last, __m512 (&acc)[R][V]) {
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r)
+#pragma GCC unroll 8
+    for (int c = 0; c < V; ++c) acc[r][c] = _mm512_setzero_ps();
+  const size_t ldx = f.x_stride(), ldy = f.y_stride();
+  for (uint32_t p = 0; p < f.parts; ++p) {
+    const float* x = f.x[p] + c0;
+    const float* dy = f.dy[p] + r0;
+    for (uint32_t s = 0; s < f.n[p]; ++s) {
+      __m512 b[V];
+#pragma GCC unroll 8
+      for (int c = 0; c < V; ++c) {
+        b[c] = c + 1 < V ? _mm512_loadu_ps(x + 16 * c) : _mm512_maskz_loadu_ps(last, x + 16 * c);
+        __asm__("" : "+v"(b[c]));  // one load per vector, not one per multiply-add (tile_kernels.h)
+      }
+#pragma GCC unroll 8
+      for (int r = 0; r < R; ++r) {
+        const __m512 a = _mm512_set1_ps(dy[r]);
+#pragma GCC unroll 8
+        for (int c = 0; c < V; ++c) acc[r][c] = _mm512_fmadd_ps(a, b[c], acc[r][c]);
+      }
+      x += ldx;
+      dy += ldy;
+    }
+  }
+}
+
 // One R x 16V tile of W at (r0, c0): its gradient in registers, then Adam on W, m, v.
 template <int R, int V>
 void tile(const AdamLanes& k, const LinearGradFactors& f, float* w, float* m, float* v, uint32_t r0, uint32_t c0,
           __mmask16 last) {
   __m512 acc[R][V];
-  linear_grad_tile<R, V>(f, r0, c0, last, acc);
   const size_t in = f.in;
+  // The rows' W, m and v two tiles ahead, requested while this tile's products run (the
+  // hardware prefetchers alone left the pass ~8% slower, BM_Part/9). Past a row's end this
+  // touches the next row or the padding after the tensor: a prefetch never faults.
+  for (int r = 0; r < R; ++r) {
+    const size_t ahead = static_cast<size_t>(r0 + r) * in + c0 + 2 * 16 * V;
+    for (int c = 0; c < V; ++c) {
+      _mm_prefetch(reinterpret_cast<const char*>(w + ahead + 16 * c), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(m + ahead + 16 * c), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(v + ahead + 16 * c), _MM_HINT_T0);
+    }
+  }
+  linear_grad_tile<R, V>(f, r0, c0, last, acc);
 #pragma GCC unroll 8
   for (int r = 0; r < R; ++r) {
     const size_t at = static_cast<size_t>(r0 + r) * in + c0;
@@ -82,8 +142,9 @@ void dispatch(int r, int c, const AdamLanes& k, const LinearGradFactors& f, floa
 
 // Row tile by row tile, each across the whole row: W, m and v are read and written in
 // address order (R streams each), while the batch's x (128 KiB per 1,024 inputs of 32
-// samples) is re-read from L2 once per row tile.
-constexpr int kRows = 2, kVectors = 8;
+// samples) is re-read from L2 once per row tile. 4 x 4 measured best of 2 x 8, 4 x 6, 8 x 3
+// and 4 x 4 (BM_Part/9: 2.9, 2.2, 2.2, 2.1 ms on the paper network's fc1).
+constexpr int kRows = 4, kVectors = 4;
 void update(const AdamCoefficients& coef, float grad_scale, const LinearGradFactors& f, float* w, float* m, float* v,
             uint32_t row0, uint32_t row1) {
   const AdamLanes k(coef, grad_scale);
@@ -92,7 +153,7 @@ void update(const AdamCoefficients& coef, float grad_scale, const LinearGradFact
     for (uint32_t c0 = 0; c0 < f.in; c0 += 16 * kVectors) {
       const uint32_t left = f.in - c0;
       const int nv = left >= 16u * kVectors ? kVectors : static_cast<int>((left + 15) / 16);
-      dispatch<kRows, kVectors>(nr, nv, k, f, w, m, v, r0, c0, linear_grad_lanes(left - 16u * (nv - 1)));
+      dispatch<kRows, kVectors>(nr, nv, k, f, w, m, v, r0, c0, lanes(left - 16u * (nv - 1)));
     }
   }
 }

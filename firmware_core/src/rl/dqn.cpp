@@ -227,12 +227,13 @@ void DqnAgent::train_rows(uint32_t t) {
   // zeroed. With one task the block is then the whole gradient but fc1's weight, and its norm
   // comes from the backward's kernels as they write it (no pass over the block).
   double* const sq = config_.tasks == 1 ? &task.grad_sq : nullptr;
-  // fc1's weight gradient is left to Adam (run_adam), which forms it from task.learn.flat
-  // and task.learn.dz: the 8 MB tensor is then never written, read and cleared.
 #if SF_NN_BF16
-  if (bf16)
-    return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq, false);
+  if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
 #endif
+  // fp32: fc1's weight gradient is left to Adam (run_adam), which forms it from
+  // task.learn.flat and task.learn.dz: the 8 MB tensor is then never written, read and
+  // cleared. (bf16 keeps its bf16 dW product: formed in float32 inside Adam, it made the bf16
+  // step ~10% slower, docs/network.md.)
   nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, false);
 }
 
@@ -243,8 +244,9 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
   size_t begin, end;
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
   float* g = a.tasks_[0].grads;
-  // fc1's weight gradient is not in the block (zero in every task): skip it.
-  const size_t skip0 = a.shape_.tensor_offset(6), skip1 = a.shape_.tensor_offset(7);
+  // fp32: fc1's weight gradient is not in the block (zero in every task): skip it.
+  const bool fused = a.config_.precision == nn::Precision::kF32;
+  const size_t skip0 = fused ? a.shape_.tensor_offset(6) : end, skip1 = fused ? a.shape_.tensor_offset(7) : end;
   double sq = 0.0;
   auto reduce = [&](size_t from, size_t to) {
     if (from >= to) return;
@@ -270,10 +272,10 @@ void DqnAgent::run_adam(void* self, uint32_t t) {
   // bf16: the same update, and the bf16 copy of the new weights written in the same pass.
   if (a.config_.precision == nn::Precision::kBf16)
     return nn::adam_f32_step_bf16(k, a.grad_scale_, a.shape_, a.online_, a.tasks_[0].grads, a.adam_m_, a.adam_v_,
-                                  a.online_bf16_, t, a.config_.tasks, &a.fc1_factors_);
+                                  a.online_bf16_, t, a.config_.tasks);
 #endif
-  // Task 0 updates every tensor but fc1's weight (34 K floats on the paper network) from the
-  // block; fc1's rows are shared out, their gradient formed in the update itself.
+  // fp32: task 0 updates every tensor but fc1's weight (34 K floats on the paper network)
+  // from the block; fc1's rows are shared out, their gradient formed in the update itself.
   const nn::CnnShape& s = a.shape_;
   const size_t w0 = s.tensor_offset(6), w1 = s.tensor_offset(7);
   float* g = a.tasks_[0].grads;
@@ -319,7 +321,7 @@ float DqnAgent::train_step() {
     for (uint32_t t = 0; t < tasks; ++t) sq += partial_norm_[t];
   }
   for (uint32_t t = 0; t < tasks; ++t) loss += tasks_[t].loss;
-  {
+  if (config_.precision == nn::Precision::kF32) {
     // fc1's weight gradient, not in the block: its squared norm from the batch's Gram
     // matrices (linear_adam.h), over the tasks' rows in batch order.
     nn::LinearGradFactors& f = fc1_factors_;

@@ -112,7 +112,6 @@ void conv2d_bf16_backward(const Conv2dDims& d, const float* in, const uint32_t* 
 
 // Linear layer with bf16 products; W as row words ([out][bf16_words(in)]) for the forward
 // and pair words ([bf16_words(out)][in]) for dx; scratch of linear_bf16_scratch_words.
-// Backward with dw nullptr: db and dx only (dW formed in Adam, linear_adam.h).
 void linear_bf16_forward(const LinearDims& d, const float* x, const uint32_t* w_rows, const float* b, float* y,
                          uint32_t* scratch);
 void linear_bf16_backward(const LinearDims& d, const float* x, const uint32_t* w_pairs, const float* dy, float* dw,

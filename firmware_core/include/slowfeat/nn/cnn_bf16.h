@@ -14,7 +14,6 @@
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/bf16.h"
 #include "slowfeat/nn/cnn.h"
-#include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 
 namespace sf {
@@ -88,22 +87,16 @@ void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights
 // only through the targets' values, leaves it off.
 void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, const float* extra,
                       CnnWorkspace& ws, CnnBf16Scratch& scratch, bool fc1_f32 = false);
-// fc1_weight_grad as in cnn_backward.
 void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
-                       CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr,
-                       bool fc1_weight_grad = true);
+                       CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr);
 
 // One Adam step over the parameter block (bit-identical to adam_f32_step_and_clear, grads
 // zeroed) that writes the bf16 copy `w` of the updated weights in the same pass: fc1 is
 // updated two rows at a time, a few hundred columns at a time, and each piece is converted
 // while it is in L1; the small tensors are converted after their update. Task `task` of
 // `tasks` (1 or 2) takes its share of fc1's row pairs; task 0 also takes the other tensors.
-// With `fc1`, fc1's weight gradient is not read from grads but formed in the pass from the
-// factors (linear_adam.h; float32 products, as linear_adam_f32): the grads block's fc1 weight
-// part is then neither read nor cleared.
 void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnShape& s, float* params, float* grads,
-                        float* m, float* v, CnnBf16Weights& w, uint32_t task = 0, uint32_t tasks = 1,
-                        const LinearGradFactors* fc1 = nullptr);
+                        float* m, float* v, CnnBf16Weights& w, uint32_t task = 0, uint32_t tasks = 1);
 
 #endif  // SF_NN_BF16
 

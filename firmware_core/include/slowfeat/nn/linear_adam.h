@@ -18,6 +18,10 @@
 // its own workspace); the sum runs over part 0's samples, then part 1's, in order. On the
 // AVX-512 host build the per-element summation order is that of linear_f32_backward's dW, so
 // the one-part update gives the bits of "backward, then adam_f32_apply".
+//
+// The DQN's fp32 train step uses it for fc1. Its bf16 step does not: there the stored dW is a
+// bf16 product at half the multiply-adds, and forming it in float32 here measured ~10%
+// slower over the whole step (docs/network.md).
 #pragma once
 
 #include <cstddef>

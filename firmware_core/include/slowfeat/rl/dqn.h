@@ -227,7 +227,7 @@ class DqnAgent {
   uint32_t* actions_ = nullptr;
   uint32_t* best_ = nullptr;   // double DQN: argmax of the online net on s'
   double* partial_norm_ = nullptr;
-  // fc1's weight gradient is never stored; Adam forms it from each task's fc1 input
+  // fp32: fc1's weight gradient is never stored; Adam forms it from each task's fc1 input
   // and output gradient (linear_adam.h). Set by train_step() after the backward.
   nn::LinearGradFactors fc1_factors_{};
   float grad_scale_ = 1.0f;
