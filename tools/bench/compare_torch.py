@@ -3,7 +3,7 @@
 PyTorch in one invocation, and prints a table of medians and ratios.
 
     /usr/bin/python3 tools/bench/compare_torch.py [--bench build/host/bench/nn_bench] [--reps 7]
-        [--threads 1,2] [--clock wall|cpu]
+        [--threads 1,2] [--clock wall|cpu] [--rounds N]
 
 --clock cpu times both sides by the CPU time of the timed process instead of the wall
 clock: on a machine where other jobs share the core, wall times include the waits of
@@ -172,43 +172,57 @@ def main():
     ap.add_argument("--reps", type=int, default=7)
     ap.add_argument("--threads", default="1,2", help="thread counts to run, e.g. 1 or 1,2")
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="alternate ours and the peer this many times; ratios are taken round by round "
+                         "and their median printed (pairing cancels the machine's drift between the sides)")
     ap.add_argument("--peer", type=int, default=0, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.peer:
         print(json.dumps(peer(args.peer, args.reps, args.clock)))
         return
     threads = [int(t) for t in args.threads.split(",")]
-    ours = run_ours(args.bench, args.reps, args.clock)
-    peers = {t: run_peer(t, args.reps, args.clock) for t in threads}
+    if args.rounds < 1:
+        sys.exit(f"compare_torch.py: --rounds {args.rounds}: expected 1 or more")
+    rounds = []
+    for _ in range(args.rounds):
+        rounds.append((run_ours(args.bench, args.reps, args.clock),
+                       {t: run_peer(t, args.reps, args.clock) for t in threads}))
+    ours, peers = rounds[0]
     p1 = peers[threads[0]]
     print(f"PyTorch {p1['torch']}, BLAS: {'; '.join(p1['blas']) or 'none found'}; clock: {args.clock}")
     fwd = 2.0 * MACS
     train = 32 * (2 * fwd + 2.0 * (2 * MACS - CONV1_MACS))
+    # (name, our benchmark, peer thread count, peer key, FLOPs)
     rows = []
     if 1 in peers:
-        p = peers[1]
         rows += [
-            ("forward, batch 1 (torch: best of frozen/eager)", "BM_Forward/1/real_time", p["forward1"], fwd),
-            ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", p["forward32"], 32 * fwd),
-            ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", p["train32"], train),
-            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/1/real_time", p["train32"], train),
-            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/1/real_time", p["train32_bf16"], train),
+            ("forward, batch 1 (torch: best of frozen/eager)", "BM_Forward/1/real_time", 1, "forward1", fwd),
+            ("forward, batch 32 (1 thread)", "BM_Forward/32/real_time", 1, "forward32", 32 * fwd),
+            ("DQN train step, batch 32, 1 thread", "BM_TrainStep/1/real_time", 1, "train32", train),
+            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/1/real_time", 1, "train32", train),
+            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/1/real_time", 1, "train32_bf16", train),
         ]
     if 2 in peers:
-        p = peers[2]
         rows += [
-            ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", p["train32"], train),
-            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/2/real_time", p["train32"], train),
-            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/2/real_time", p["train32_bf16"], train),
+            ("DQN train step, batch 32, 2 threads", "BM_TrainStep/2/real_time", 2, "train32", train),
+            ("  bf16 (ours) vs torch fp32", "BM_TrainStepBf16/2/real_time", 2, "train32", train),
+            ("  bf16 (ours) vs torch autocast bf16", "BM_TrainStepBf16/2/real_time", 2, "train32_bf16", train),
         ]
+    if len(rounds) > 1:
+        print(f"{len(rounds)} rounds, ours and the peer alternated; ms columns: medians over the rounds; "
+              "speed-up: the median of the rounds' ratios [lowest, highest]")
     print(f"{'operation':48s} {'ours ms':>9s} {'torch ms':>9s} {'speed-up':>9s} {'our GFLOP/s':>12s} {'torch GFLOP/s':>14s}")
-    for name, key, theirs, flops in rows:
-        mine = ours.get(key)
-        if mine is None:
+    for name, key, t, peer_key, flops in rows:
+        pairs = [(o[key], p[t][peer_key]) for o, p in rounds if key in o]
+        if not pairs:
             print(f"{name:48s} (missing {key})")
             continue
-        print(f"{name:48s} {mine:9.3f} {theirs:9.3f} {theirs / mine:8.2f}x {flops / mine * 1e-6:12.1f} "
-              f"{flops / theirs * 1e-6:14.1f}")
+        mine = statistics.median(m for m, _ in pairs)
+        theirs = statistics.median(x for _, x in pairs)
+        ratios = sorted(x / m for m, x in pairs)
+        spread = f" [{ratios[0]:.2f}, {ratios[-1]:.2f}]" if len(pairs) > 1 else ""
+        print(f"{name:48s} {mine:9.3f} {theirs:9.3f} {statistics.median(ratios):8.2f}x {flops / mine * 1e-6:12.1f} "
+              f"{flops / theirs * 1e-6:14.1f}{spread}")
     for t, p in peers.items():
         print(f"torch, {t} thread(s), without Adam (forward + backward + clip): fp32 {p['grad32']:.3f} ms, "
               f"autocast bf16 {p['grad32_bf16']:.3f} ms ({p['grad32'] / p['grad32_bf16']:.2f}x); with Adam: "
