@@ -223,6 +223,14 @@ def main():
         spread = f" [{ratios[0]:.2f}, {ratios[-1]:.2f}]" if len(pairs) > 1 else ""
         print(f"{name:48s} {mine:9.3f} {theirs:9.3f} {statistics.median(ratios):8.2f}x {flops / mine * 1e-6:12.1f} "
               f"{flops / theirs * 1e-6:14.1f}{spread}")
+    if len(rounds) > 1:
+        for t in threads:
+            cells = []
+            for i, (o, p) in enumerate(rounds):
+                ours_fp32 = o.get(f"BM_TrainStep/{t}/real_time", float("nan"))
+                ours_bf16 = o.get(f"BM_TrainStepBf16/{t}/real_time", float("nan"))
+                cells.append(f"{i + 1}: {ours_fp32:.2f}/{ours_bf16:.2f} vs {p[t]['train32']:.2f}/{p[t]['train32_bf16']:.2f}")
+            print(f"train step, {t} thread(s), per round (ours fp32/bf16 vs torch fp32/autocast, ms): " + "; ".join(cells))
     for t, p in peers.items():
         print(f"torch, {t} thread(s), without Adam (forward + backward + clip): fp32 {p['grad32']:.3f} ms, "
               f"autocast bf16 {p['grad32_bf16']:.3f} ms ({p['grad32'] / p['grad32_bf16']:.2f}x); with Adam: "
