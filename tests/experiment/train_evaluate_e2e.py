@@ -135,6 +135,15 @@ check(png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 1000, "learning_curve.png i
 before = read(os.path.join(ref, "evaluation.json"))
 r = run(["evaluate", ref, "--validation-results", "2", "--test-results", "3", "--no-plot"])
 check(r.returncode == 0 and read(os.path.join(ref, "evaluation.json")) == before, "re-evaluation changed the results")
+# Runs side by side (tools/plot/compare_runs.py): a PNG; a malformed --run refused, nothing written.
+compare = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "plot", "compare_runs.py")
+side = os.path.join(WORK, "compare.png")
+r = subprocess.run([sys.executable, compare, "--run", f"a={ref}", "--run", f"b={ref}", "--window", "3", "--out", side],
+                   capture_output=True, text=True)
+check(r.returncode == 0 and read(side)[:8] == b"\x89PNG\r\n\x1a\n", "compare_runs.py: " + r.stderr)
+bad = os.path.join(WORK, "compare_bad.png")
+r = subprocess.run([sys.executable, compare, "--run", ref, "--out", bad], capture_output=True, text=True)
+check(r.returncode != 0 and "LABEL=RUN_DIR" in r.stderr and not os.path.exists(bad), "compare_runs.py took a bad --run")
 
 # 5. The scripted policy on a hand-made set, without exploration: the free configuration
 # (0.60 m straight along +x) is reached; in the blocked one the obstacle stands across the
