@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -340,6 +341,36 @@ TEST(Dqn, TwoTasksAreDeterministicAndAgreeWithOne) {
   // One and two tasks sum the batch in another order: equal up to float rounding, which Adam
   // can amplify for near-zero gradients, hence a loose norm-wise bound.
   EXPECT_LT(sf::test::rel_err(results[2].data(), results[0].data(), results[0].size()), 1e-3);
+}
+
+// fp32 forms fc1's weight gradient inside Adam (linear_adam.h) rather than in the block, fc1's
+// rows shared out between the tasks: with one and with two tasks, both halves of fc1's rows
+// move as far as conv3's weights do (Adam moves every weight by about lr per step whatever
+// its gradient's scale). That the update uses every task's samples is checked by
+// TwoTasksAreDeterministicAndAgreeWithOne.
+TEST(Dqn, Fp32StepUpdatesFc1WithOneAndTwoTasks) {
+  DqnConfig c = small_config();
+  c.learning_starts = 40;
+  c.replay_capacity = 200;
+  const sf::nn::CnnShape s = kTinyCnn;
+  sf::host::ThreadPool pool(2);
+  for (uint32_t tasks : {1u, 2u}) {
+    DqnConfig ci = c;
+    ci.tasks = tasks;
+    Learner l(s, ci, 3, &pool);
+    const std::vector<float> w0(l.agent.online(), l.agent.online() + s.param_floats());
+    Corridor env;
+    sf::Pcg32 env_rng(4);
+    bool in_ep = false;
+    run(l.agent, env, env_rng, 60, in_ep);
+    ASSERT_GT(l.agent.grad_steps(), 10u);
+    EXPECT_TRUE(std::isfinite(l.agent.last_grad_norm()) && l.agent.last_grad_norm() > 0.0f);
+    auto moved = [&](size_t o, size_t n) { return sf::test::rel_err(l.agent.online() + o, w0.data() + o, n); };
+    const double conv3 = moved(s.tensor_offset(4), s.tensor_count(4));
+    const size_t half = static_cast<size_t>(s.hidden / 2) * s.flat();
+    for (size_t part = 0; part < 2; ++part)
+      EXPECT_GT(moved(s.tensor_offset(6) + part * half, half), 0.3 * conv3) << tasks << " task(s), fc1 rows half " << part;
+  }
 }
 
 // bf16 precision (slowfeat/nn/precision.h): the checkpoint records the precision, a bf16 run

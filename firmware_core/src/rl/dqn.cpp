@@ -84,6 +84,13 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     SF_RETURN_IF_ERROR(tasks_[t].act.init(shape, b, false, arena));
     if (bf16) SF_RETURN_IF_ERROR(tasks_[t].bf16.init(shape, b, true, arena));
   }
+  fc1_factors_ = nn::LinearGradFactors{};
+  if (fc1_grad_in_adam(config)) {
+    nn::LinearGradFactors& f = fc1_factors_;
+    f.in = shape.flat(), f.out = shape.hidden, f.ldx = shape.flat(), f.ldy = shape.head_in(), f.parts = config.tasks;
+    for (uint32_t t = 0; t < config.tasks; ++t)
+      f.x[t] = tasks_[t].learn.flat, f.dy[t] = tasks_[t].learn.dz, f.n[t] = task_rows(config, t);
+  }
   if (bf16) {
     SF_RETURN_IF_ERROR(online_bf16_.init(shape, true, arena));
     SF_RETURN_IF_ERROR(target_bf16_.init(shape, false, arena));
@@ -177,7 +184,7 @@ void DqnAgent::train_rows(uint32_t t) {
   Task& task = tasks_[t];
   const uint32_t b = per_task(config_);
   const uint32_t row0 = t * b;
-  const uint32_t n = row0 + b <= config_.batch ? b : config_.batch - row0;
+  const uint32_t n = task_rows(config_, t);
   const uint32_t a_n = shape_.actions, k = shape_.extra;
   const float* ex = k ? extras_ + static_cast<size_t>(row0) * k : nullptr;
   const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
@@ -230,11 +237,10 @@ void DqnAgent::train_rows(uint32_t t) {
 #if SF_NN_BF16
   if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
 #endif
-  // fp32: fc1's weight gradient is left to Adam (run_adam), which forms it from
-  // task.learn.flat and task.learn.dz: the 8 MB tensor is then never written, read and
-  // cleared. (bf16 keeps its bf16 dW product: formed in float32 inside Adam, it made the bf16
-  // step ~10% slower, docs/network.md.)
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, false);
+  // fp32 (fc1_grad_in_adam): fc1's weight gradient is left to Adam (run_adam), which forms
+  // it from task.learn.flat and task.learn.dz: the 8 MB tensor is never written, read and
+  // cleared.
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, !fc1_grad_in_adam(config_));
 }
 
 // Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
@@ -244,8 +250,8 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
   size_t begin, end;
   share(a.shape_.param_floats(), t, a.config_.tasks, begin, end);
   float* g = a.tasks_[0].grads;
-  // fp32: fc1's weight gradient is not in the block (zero in every task): skip it.
-  const bool fused = a.config_.precision == nn::Precision::kF32;
+  // fc1's weight gradient formed in Adam is not in the block (zero in every task): skip it.
+  const bool fused = fc1_grad_in_adam(a.config_);
   const size_t skip0 = fused ? a.shape_.tensor_offset(6) : end, skip1 = fused ? a.shape_.tensor_offset(7) : end;
   double sq = 0.0;
   auto reduce = [&](size_t from, size_t to) {
@@ -321,24 +327,9 @@ float DqnAgent::train_step() {
     for (uint32_t t = 0; t < tasks; ++t) sq += partial_norm_[t];
   }
   for (uint32_t t = 0; t < tasks; ++t) loss += tasks_[t].loss;
-  if (config_.precision == nn::Precision::kF32) {
-    // fc1's weight gradient, not in the block: its squared norm from the batch's Gram
-    // matrices (linear_adam.h), over the tasks' rows in batch order.
-    nn::LinearGradFactors& f = fc1_factors_;
-    f = nn::LinearGradFactors{};
-    f.in = shape_.flat();
-    f.out = shape_.hidden;
-    f.ldx = shape_.flat();
-    f.ldy = shape_.head_in();
-    f.parts = tasks;
-    const uint32_t b = per_task(config_);
-    for (uint32_t t = 0; t < tasks; ++t) {
-      f.x[t] = tasks_[t].learn.flat;
-      f.dy[t] = tasks_[t].learn.dz;
-      f.n[t] = (t + 1) * b <= config_.batch ? b : config_.batch - t * b;
-    }
-    sq += nn::linear_weight_grad_sq(f);
-  }
+  // fc1's weight gradient, not in the block: its squared norm from the batch's Gram
+  // matrices (linear_adam.h), over the tasks' rows in batch order.
+  if (fc1_grad_in_adam(config_)) sq += nn::linear_weight_grad_sq(fc1_factors_);
   last_grad_norm_ = static_cast<float>(std::sqrt(sq));
   grad_scale_ = config_.grad_clip_norm > 0.0f ? nn::clip_scale(last_grad_norm_, config_.grad_clip_norm) : 1.0f;
   ++adam_t_;

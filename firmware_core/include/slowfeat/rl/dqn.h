@@ -194,6 +194,13 @@ class DqnAgent {
   // The learning workspaces keep each layer's im2col for backward only in fp32 (the bf16
   // backward packs its own operands from the layer inputs).
   static constexpr bool keeps_im2col(const DqnConfig& c) { return c.precision == nn::Precision::kF32; }
+  // fp32 forms fc1's weight gradient inside Adam (linear_adam.h); bf16 stores it as a bf16
+  // product (faster there, docs/network.md).
+  static constexpr bool fc1_grad_in_adam(const DqnConfig& c) { return c.precision == nn::Precision::kF32; }
+  // Rows of the batch that task t learns from: [t * per_task, + task_rows).
+  static constexpr uint32_t task_rows(const DqnConfig& c, uint32_t t) {
+    return (t + 1) * per_task(c) <= c.batch ? per_task(c) : c.batch - t * per_task(c);
+  }
   void refresh_bf16();
   static void run_task(void* self, uint32_t task);
   static void run_reduce(void* self, uint32_t task);
@@ -227,8 +234,8 @@ class DqnAgent {
   uint32_t* actions_ = nullptr;
   uint32_t* best_ = nullptr;   // double DQN: argmax of the online net on s'
   double* partial_norm_ = nullptr;
-  // fp32: fc1's weight gradient is never stored; Adam forms it from each task's fc1 input
-  // and output gradient (linear_adam.h). Set by train_step() after the backward.
+  // fc1_grad_in_adam: Adam forms fc1's weight gradient from each task's fc1 input and output
+  // gradient, which stay where init() put them (learn.flat, learn.dz), so this is set once.
   nn::LinearGradFactors fc1_factors_{};
   float grad_scale_ = 1.0f;
   uint64_t env_steps_ = 0;
