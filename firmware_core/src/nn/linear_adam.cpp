@@ -102,10 +102,10 @@ void tile(const AdamLanes& k, const LinearGradFactors& f, float* w, float* m, fl
           __mmask16 last) {
   __m512 acc[R][V];
   const size_t in = f.in;
-  // The rows' W, m and v two tiles ahead, requested while this tile's products run (the
-  // hardware prefetchers alone left the pass ~8% slower, BM_Part/9). Past a row's end this
-  // touches the next row or the padding after the tensor: a prefetch never faults.
-  for (int r = 0; r < R; ++r) {
+  // The rows' W, m and v two tiles ahead, requested while this tile's products run (without
+  // it the pass took 2.13 instead of 1.94 ms, BM_Part/9). Only inside the rows (no pointer
+  // past the tensor); the first tiles of the next rows are left to the hardware prefetchers.
+  for (int r = 0; r < R && c0 + 3 * 16 * V <= in; ++r) {
     const size_t ahead = static_cast<size_t>(r0 + r) * in + c0 + 2 * 16 * V;
     for (int c = 0; c < V; ++c) {
       _mm_prefetch(reinterpret_cast<const char*>(w + ahead + 16 * c), _MM_HINT_T0);
