@@ -91,7 +91,10 @@ def main():
     if a.title:
         fig.suptitle(a.title)
     fig.tight_layout()
-    save_png_atomic(fig, a.out, 120)
+    try:
+        save_png_atomic(fig, a.out, 120)
+    except OSError as e:
+        sys.exit(f"compare_runs.py: cannot write {a.out}: {e}")
 
 
 if __name__ == "__main__":
