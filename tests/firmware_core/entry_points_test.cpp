@@ -1237,6 +1237,11 @@ void dqn_update_target() {
   never.update_target();  // no crash
 }
 
+void dqn_soft_update_target() {
+  sf::rl::DqnAgent never;
+  never.soft_update_target();  // no crash
+}
+
 void dqn_save() {
   sf::rl::DqnAgent never;
   uint8_t buf[64];
@@ -1355,6 +1360,7 @@ const EntryPointCase kCases[] = {
     {"sf::rl::DqnAgent::observe", dqn_observe},
     {"sf::rl::DqnAgent::train_step", dqn_train_step},
     {"sf::rl::DqnAgent::update_target", dqn_update_target},
+    {"sf::rl::DqnAgent::soft_update_target", dqn_soft_update_target},
     {"sf::rl::DqnAgent::save", dqn_save},
     {"sf::rl::DqnAgent::load", dqn_load},
 };

@@ -260,6 +260,81 @@ TEST(Dqn, InitRefusesAMissingEpsilonSchedule) {
   EXPECT_EQ(agent.init(kTinyCnn, c, mem.arena, init, rng).code(), sf::StatusCode::kInvalidArgument);
 }
 
+// Polyak targets: after every gradient step the target moves target_tau of the way to the
+// online weights (and never jumps on the hard-copy schedule); target_tau 1 is a copy after
+// every gradient step.
+TEST(Dqn, SoftTargetFollowsTheOnlineWeights) {
+  DqnConfig c = small_config();
+  c.learning_starts = 40;
+  c.replay_capacity = 300;
+  c.target_update_every = 1;  // would copy every step if the hard schedule were still on
+  c.target_tau = 0.25f;
+  const sf::nn::CnnShape s = kTinyCnn;
+  Learner l(s, c, 3);
+  Corridor env;
+  sf::Pcg32 env_rng(4);
+  bool in_ep = false;
+  run(l.agent, env, env_rng, 40, in_ep);  // the 40th step trains once, then soft-updates
+  ASSERT_EQ(l.agent.grad_steps(), 1u);
+  const size_t n = s.param_floats();
+  std::vector<float> target(l.agent.target(), l.agent.target() + n);
+  std::vector<float> online(l.agent.online(), l.agent.online() + n);
+  EXPECT_NE(0, std::memcmp(target.data(), online.data(), s.param_bytes())) << "the target jumped to the online weights";
+  run(l.agent, env, env_rng, 1, in_ep);  // one more gradient step
+  ASSERT_EQ(l.agent.grad_steps(), 2u);
+  size_t checked = 0;
+  for (size_t i = 0; i < n; i += 97, ++checked)
+    EXPECT_FLOAT_EQ(l.agent.target()[i], target[i] + 0.25f * (l.agent.online()[i] - target[i])) << i;
+  EXPECT_GT(checked, 100u);
+
+  c.target_tau = 1.0f;
+  Learner copy(s, c, 3);
+  run(copy.agent, env, env_rng, 45, in_ep);
+  EXPECT_EQ(0, std::memcmp(copy.agent.target(), copy.agent.online(), s.param_bytes()));
+  c.target_tau = 1.5f;
+  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, c));
+  DqnAgent bad;
+  sf::Pcg32 init(1), rng(2);
+  const sf::Status st = bad.init(s, c, mem.arena, init, rng);
+  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(st.message()).find("target_tau"), std::string::npos) << st.message();
+}
+
+// reward_scale multiplies what the replay stores (the learner's regression targets), and
+// nothing else: a scale of 0.5 with twice the rewards stores the same bits and trains the
+// same weights.
+TEST(Dqn, RewardScaleScalesTheStoredRewards) {
+  DqnConfig c = small_config();
+  c.learning_starts = 30;
+  c.replay_capacity = 300;
+  const sf::nn::CnnShape s = kTinyCnn;
+  DqnConfig half = c;
+  half.reward_scale = 0.5f;
+  Learner a(s, c, 8), b(s, half, 8);
+  Corridor env_a, env_b;
+  sf::Pcg32 rng_a(2), rng_b(2);
+  bool in_a = false, in_b = false;
+  for (int i = 0; i < 90; ++i) {
+    if (!in_a) env_a.reset(rng_a), a.agent.begin_episode(env_a.frame(), nullptr), in_a = true;
+    if (!in_b) env_b.reset(rng_b), b.agent.begin_episode(env_b.frame(), nullptr), in_b = true;
+    const uint32_t aa = a.agent.act(env_a.frame(), nullptr), ab = b.agent.act(env_b.frame(), nullptr);
+    ASSERT_EQ(aa, ab);
+    bool ta, tra, tb, trb;
+    const float ra = env_a.step(aa, ta, tra), rb = env_b.step(ab, tb, trb);
+    a.agent.observe(aa, ra, env_a.frame(), nullptr, ta);
+    b.agent.observe(ab, 2.0f * rb, env_b.frame(), nullptr, tb);
+    if (ta || tra) in_a = false;
+    if (tb || trb) in_b = false;
+  }
+  EXPECT_GT(a.agent.grad_steps(), 10u);
+  EXPECT_EQ(0, std::memcmp(a.agent.online(), b.agent.online(), s.param_bytes()));
+  half.reward_scale = 0.0f;
+  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, half));
+  DqnAgent bad;
+  sf::Pcg32 init(1), rng(2);
+  EXPECT_EQ(bad.init(s, half, mem.arena, init, rng).code(), sf::StatusCode::kInvalidArgument);
+}
+
 // Evaluating in the middle of a run (greedy and epsilon-greedy actions with the caller's
 // generator) must leave the training run bit-identical.
 TEST(Dqn, EvaluationLeavesTrainingBitIdentical) {

@@ -58,6 +58,10 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
   if (!(config.huber_delta > 0.0f) || !std::isfinite(config.huber_delta) || std::isnan(config.grad_clip_norm) ||
       std::isinf(config.grad_clip_norm))
     return Status(StatusCode::kInvalidArgument, "dqn: huber_delta must be finite > 0, grad_clip_norm finite");
+  if (!(config.target_tau >= 0.0f && config.target_tau <= 1.0f))
+    return Status(StatusCode::kInvalidArgument, "dqn: target_tau must lie in [0, 1] (0 = hard copies)");
+  if (!(config.reward_scale > 0.0f) || !std::isfinite(config.reward_scale))
+    return Status(StatusCode::kInvalidArgument, "dqn: reward_scale must be finite > 0");
   SF_RETURN_IF_ERROR(nn::check_cnn_shape(shape));
   ready_ = false;
   shape_ = shape;
@@ -163,11 +167,25 @@ void DqnAgent::observe(uint32_t action, float reward, const uint8_t* next_frame,
   if (!ready_ || action >= shape_.actions || !std::isfinite(reward) || next_frame == nullptr ||
       (shape_.extra && next_extra == nullptr))
     return;
-  replay_.add_step(action, reward, terminated, next_frame, next_extra);
+  replay_.add_step(action, reward * config_.reward_scale, terminated, next_frame, next_extra);
   ++env_steps_;
-  if (env_steps_ >= config_.learning_starts && env_steps_ % config_.train_every == 0 && replay_.size() > 0)
+  if (env_steps_ >= config_.learning_starts && env_steps_ % config_.train_every == 0 && replay_.size() > 0) {
     train_step();
-  if (env_steps_ % config_.target_update_every == 0) update_target();
+    if (config_.target_tau > 0.0f) soft_update_target();
+  }
+  if (config_.target_tau == 0.0f && env_steps_ % config_.target_update_every == 0) update_target();
+}
+
+void DqnAgent::soft_update_target() {
+  if (!ready_) return;
+  const float tau = config_.target_tau;
+  const size_t n = shape_.param_floats();
+  float* t = target_;
+  const float* o = online_;
+  for (size_t i = 0; i < n; ++i) t[i] += tau * (o[i] - t[i]);
+#if SF_NN_BF16
+  if (config_.precision == nn::Precision::kBf16) nn::cnn_bf16_convert(shape_, target_, target_bf16_);
+#endif
 }
 
 void DqnAgent::update_target() {

@@ -63,6 +63,9 @@ Settings settings_of(TrainConfig& c, const std::string& p) {
   s.add(p + "dqn.learning_starts", &d.learning_starts, 0, UINT64_MAX, "environment steps before the first gradient step");
   s.add(p + "dqn.train_every", &d.train_every, 1, 1000, "environment steps per gradient step");
   s.add(p + "dqn.target_update_every", &d.target_update_every, 1, UINT64_MAX, "environment steps per target copy");
+  s.add(p + "dqn.target_tau", &d.target_tau, 0.0, 1.0,
+        "Polyak target: fraction moved toward the online weights per gradient step (0 = hard copies)");
+  s.add(p + "dqn.reward_scale", &d.reward_scale, 1e-6, 1e6, "factor on stored rewards (the regression target's scale)");
   s.add(p + "dqn.epsilon_start", &d.epsilon_start, 0.0, 1.0, "exploration at step 0");
   s.add(p + "dqn.epsilon_end", &d.epsilon_end, 0.0, 1.0, "exploration after the decay");
   s.add(p + "dqn.epsilon_decay_steps", &d.epsilon_decay_steps, 0, UINT64_MAX,
@@ -121,8 +124,14 @@ nlohmann::json identity_of(const nlohmann::json& resolved) {
   nlohmann::json id = resolved;
   id.erase("evaluation");
   // Runs written before dqn.precision existed are fp32 runs: absent and "fp32" are one job.
-  if (id.contains("dqn") && id["dqn"].is_object() && id["dqn"].value("precision", "fp32") == "fp32")
-    id["dqn"].erase("precision");
+  // Likewise runs written before dqn.target_tau / dqn.reward_scale existed used hard copies and
+  // unscaled rewards.
+  if (id.contains("dqn") && id["dqn"].is_object()) {
+    nlohmann::json& d = id["dqn"];
+    if (d.value("precision", "fp32") == "fp32") d.erase("precision");
+    if (d.value("target_tau", 0.0) == 0.0) d.erase("target_tau");
+    if (d.value("reward_scale", 1.0) == 1.0) d.erase("reward_scale");
+  }
   return id;
 }
 

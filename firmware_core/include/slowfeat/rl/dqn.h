@@ -53,6 +53,14 @@ struct DqnConfig {
   uint64_t learning_starts = 1000;   // environment steps before the first gradient step
   uint32_t train_every = 4;          // environment steps per gradient step
   uint64_t target_update_every = 1000;
+  // Polyak (soft) target: 0 = the hard copy every target_update_every steps (SPEC, Mnih et al.);
+  // in (0, 1] the target moves by target_tau of the way to the online weights after every
+  // gradient step instead (target_update_every is then unused).
+  float target_tau = 0.0f;
+  // Rewards are multiplied by this before they are stored: the regression targets' scale
+  // against huber_delta (the environment's reward, Eq. 3, is unchanged; evaluation never
+  // sees it).
+  float reward_scale = 1.0f;
   float epsilon_start = 1.0f;
   float epsilon_end = 0.05f;
   // Steps of the linear decay. No default: it depends on the run's length (SPEC: 25% of the
@@ -153,7 +161,10 @@ class DqnAgent {
   // One gradient step on a sampled batch (observe() calls it on schedule). Returns the loss;
   // a no-op returning 0 while the replay holds no transition.
   float train_step();
+  // Hard copy online -> target (every target_update_every steps when target_tau is 0).
   void update_target();
+  // target += target_tau * (online - target) (after every gradient step when target_tau > 0).
+  void soft_update_target();
 
   float epsilon() const { return schedule_.at(env_steps_); }
   uint64_t env_steps() const { return env_steps_; }
