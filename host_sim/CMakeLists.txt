@@ -76,6 +76,7 @@ add_library(host_experiment STATIC
   src/experiment/run_dir.cpp
   src/experiment/policy.cpp
   src/experiment/evaluator.cpp
+  src/experiment/episode_player.cpp
   src/experiment/protocol.cpp
   src/experiment/trainer.cpp
   src/experiment/numeric_faults.cpp

@@ -45,7 +45,11 @@ slowfeat_test(sim_test
 slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
 add_test(NAME app.render_writes_frames
   COMMAND slowfeat render --task secondary --config-seed 4 --steps 20 --every 5 --out ${CMAKE_CURRENT_BINARY_DIR}/app_render)
-set_tests_properties(app.render_writes_frames PROPERTIES PASS_REGULAR_EXPRESSION "render: secondary, 20 steps.*episode.png")
+set_tests_properties(app.render_writes_frames PROPERTIES PASS_REGULAR_EXPRESSION "render: secondary, policy scripted .epsilon 0.00., 20 steps.*episode.png")
+add_test(NAME app.render_refuses_a_missing_policy
+  COMMAND slowfeat render --policy ${CMAKE_CURRENT_BINARY_DIR}/no/such/run --out ${CMAKE_CURRENT_BINARY_DIR}/app_render_bad)
+set_tests_properties(app.render_refuses_a_missing_policy PROPERTIES
+  PASS_REGULAR_EXPRESSION "slowfeat: error: --policy: policy '[^']*/no/such/run' is neither")
 add_test(NAME app.rollout_replays_actions
   COMMAND slowfeat rollout --task primary --configs ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_config_primary.json
           --actions ${PROJECT_SOURCE_DIR}/tests/data/sim/rollout_actions.npy --out ${CMAKE_CURRENT_BINARY_DIR}/app_rollout)

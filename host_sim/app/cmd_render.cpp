@@ -1,16 +1,17 @@
 // `slowfeat render`: sample frames, an episode strip (PNG) and an animation (GIF) for a task
-// and configuration, with a random, toward-goal or no-op policy, so a person can look at
-// what the agent sees.
+// and configuration, played by a reference policy (random, toward-goal, noop) or a learned one
+// (a run directory's best checkpoint, or a model file), so a person can look at what the agent
+// sees and does.
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "slowfeat/experiment/episode_player.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/png.h"
 #include "slowfeat/sim/config_sampler.h"
-#include "slowfeat/sim/env.h"
 #include "slowfeat/sim/episode_writer.h"
 
 namespace sf {
@@ -24,27 +25,13 @@ struct RenderOptions {
   uint64_t config_seed = 1;
   uint64_t seed = 0;
   std::string policy = "toward-goal";
+  float epsilon = -1.0f;  // < 0: the policy's own (a run's evaluation epsilon, 0.05 for a model file, 0 otherwise)
   int steps = sim::kMaxSteps;
   int every = 1;
   int columns = 10;
   int scale = 4;
   std::string out;
 };
-
-// The action whose direction points most nearly at the goal (the scripted yardstick).
-int toward_goal(const sim::Info& info) {
-  const sim::Vec2 d = info.goal - info.tip;
-  int best = sim::kNoOpAction;
-  double best_dot = 0.0;
-  for (int a = 0; a < 8; ++a) {
-    const double dot = sim::dot(sim::action_direction(a), d);
-    if (dot > best_dot) {
-      best_dot = dot;
-      best = a;
-    }
-  }
-  return best;
-}
 
 void run(const RenderOptions& o) {
   sim::Task task;
@@ -53,9 +40,13 @@ void run(const RenderOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  if (o.policy != "random" && o.policy != "toward-goal" && o.policy != "noop") {
-    throw UsageError("--policy: unknown policy '" + o.policy + "' (random, toward-goal, noop)");
+  experiment::PlayablePolicy policy;
+  try {
+    policy = experiment::load_playable_policy(o.policy, o.epsilon < 0.0f ? 0.05f : o.epsilon);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--policy: ") + e.what());
   }
+  if (o.epsilon >= 0.0f) policy.epsilon = o.epsilon;
   if (o.steps < 0 || o.steps > sim::kMaxSteps) throw UsageError("--steps: must be in 0..200");
   if (o.every < 1 || o.columns < 1 || o.scale < 1 || o.scale > 16) {
     throw UsageError("--every, --columns must be >= 1 and --scale in 1..16");
@@ -78,39 +69,28 @@ void run(const RenderOptions& o) {
     config = sim::sample_configs(task, o.index + 1, rng)[o.index];
   }
 
-  sim::Env env;
-  Pcg32 policy_rng(o.seed, 7);
+  // The random policy's draws keep the stream they always had (Pcg32(seed, 7)); exploration
+  // (learned policies: the run's evaluation epsilon) draws from its own.
+  const experiment::PlayedEpisode ep =
+      experiment::play_episode(*policy.policy, config, o.seed, policy.epsilon, Pcg32(o.seed, 11), Pcg32(o.seed, 7), o.steps);
   std::vector<sim::Frame> frames;
-  sim::ResetResult start = env.reset(config, o.seed);
-  const sim::Frame first = start.obs;
-  frames.push_back(start.obs);
-  double ret = 0.0;
-  int steps = 0;
-  bool terminated = false, truncated = false;
-  while (steps < o.steps && !env.done()) {
-    int action = sim::kNoOpAction;
-    if (o.policy == "random") action = static_cast<int>(policy_rng.below(sim::kNumActions));
-    if (o.policy == "toward-goal") action = toward_goal(env.info());
-    const sim::StepResult r = env.step(action);
-    ++steps;
-    ret += r.reward;
-    terminated = r.terminated;
-    truncated = r.truncated;
-    if (steps % o.every == 0 || env.done()) frames.push_back(r.obs);
-  }
+  const int steps = static_cast<int>(ep.actions.size());
+  for (int t = 0; t <= steps; ++t)
+    if (t == 0 || t % o.every == 0 || t == steps) frames.push_back(ep.frames[t]);
+  const sim::Frame& first = ep.frames.front();
   host::make_directories(o.out);
   sim::save_configs(o.out + "/config.json", task, {config});
   host::write_png_rgb(o.out + "/frame_first.png", first.data(), sim::kFrameSize, sim::kFrameSize);
   host::write_png_rgb(o.out + "/frame_first_x" + std::to_string(o.scale) + ".png",
                       host::upscale(first.data(), sim::kFrameSize, sim::kFrameSize, o.scale));
-  host::write_png_rgb(o.out + "/frame_last.png", env.frame().data(), sim::kFrameSize, sim::kFrameSize);
+  host::write_png_rgb(o.out + "/frame_last.png", ep.frames.back().data(), sim::kFrameSize, sim::kFrameSize);
   sim::write_episode_strip(o.out + "/episode.png", frames, o.columns, o.scale);
   sim::write_episode_gif(o.out + "/episode.gif", frames, o.scale, 10 * o.every);
-  std::printf("render: %s, %d steps, return %.4f, %s; path_blocked at start %s; wrote %s/{config.json,"
-              "frame_first.png,frame_last.png,episode.png,episode.gif}\n",
-              sim::task_name(task), steps, ret,
-              terminated ? "goal reached" : (truncated ? "truncated at 200" : "stopped"),
-              sim::start_path_blocked(config) ? "yes" : "no", o.out.c_str());
+  std::printf("render: %s, policy %s (epsilon %.2f), %d steps, return %.4f, %s, %.1f %% of the path; path_blocked at "
+              "start %s; wrote %s/{config.json,frame_first.png,frame_last.png,episode.png,episode.gif}\n",
+              sim::task_name(task), policy.description.c_str(), static_cast<double>(policy.epsilon), steps, ep.ret,
+              ep.terminated ? "goal reached" : (ep.truncated ? "truncated at 200" : "stopped"), ep.path_pct(),
+              ep.blocked_at_start ? "yes" : "no", o.out.c_str());
 }
 
 }  // namespace
@@ -123,7 +103,12 @@ void add_render_command(CLI::App& app, ExitStatus&) {
   cmd->add_option("--index", opts->index, "which configuration of the file / sample")->capture_default_str();
   cmd->add_option("--config-seed", opts->config_seed, "sampler seed when no --configs")->capture_default_str();
   cmd->add_option("--seed", opts->seed, "episode seed (distractor colours, random policy)")->capture_default_str();
-  cmd->add_option("--policy", opts->policy, "random | toward-goal | noop")->capture_default_str();
+  cmd->add_option("--policy", opts->policy,
+                  "random | toward-goal | noop | RUN_DIR (its best checkpoint) | MODEL file (a checkpoint or models/...)")
+      ->capture_default_str();
+  cmd->add_option("--epsilon", opts->epsilon,
+                  "exploration (default: a run's evaluation epsilon, 0.05 for a model file, 0 for reference policies)")
+      ->check(CLI::Range(0.0f, 1.0f));
   cmd->add_option("--steps", opts->steps, "maximum steps (<= 200)")->capture_default_str();
   cmd->add_option("--every", opts->every, "put every k-th frame into the strip")->capture_default_str();
   cmd->add_option("--columns", opts->columns, "frames per strip row")->capture_default_str();
