@@ -4,7 +4,7 @@ add_library(host_io STATIC
   src/io/npy.cpp
 )
 target_include_directories(host_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(host_io PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
+target_link_libraries(host_io PUBLIC firmware_core PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
 
 # Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
 add_library(host_net STATIC

@@ -14,10 +14,12 @@ namespace app {
 void add_analyze_command(CLI::App& app, ExitStatus&) {
   auto root = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("analyze", "Statistics, correlations and heatmaps of a run root");
+  auto source = std::make_shared<std::string>();
   cmd->add_option("run_root", *root, "run root of slowfeat run / plan")->required();
-  cmd->callback([root] {
+  cmd->add_option("--source", *source, "the trained source of a root made with --source (default: its source_model)");
+  cmd->callback([root, source] {
     host::ProgressLine progress(stderr);
-    const nlohmann::json a = experiment::analyze_root(*root, &progress);
+    const nlohmann::json a = experiment::analyze_root(*root, &progress, *source);
     progress.finish();
     std::printf("analyze: %zu transfer runs", a["runs"].size());
     if (a.contains("correlations")) std::printf(", correlations of %zu representations", a["correlations"].size());

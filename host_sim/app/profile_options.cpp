@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "slowfeat/experiment/plan.h"
+#include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 
 namespace sf {
@@ -15,6 +17,9 @@ void add_profile_options(CLI::App* cmd, ProfileOptions& o) {
   cmd->add_option("--config", o.config_file, "settings file (JSON, keys as --list-settings shows)");
   cmd->add_option("--set", o.sets, "override a setting: key=value (e.g. grid.configs=20,50,100)");
   cmd->add_option("--seeds", o.seeds, "training seeds per (mode, N) (= grid.seeds)")->check(CLI::Range(1u, 1000u));
+  cmd->add_option("--source", o.source,
+                  "trained source to transfer from: models/<name> or an evaluated run directory (= source_model; "
+                  "the profile's source stage is skipped)");
   cmd->add_option("--out", o.out, "run root directory");
   cmd->add_flag("--list-settings", o.list, "print every setting of the profile with its value and range");
 }
@@ -32,6 +37,7 @@ experiment::ExperimentProfile resolve_profile(const ProfileOptions& o) {
     }
     for (const std::string& a : o.sets) s.apply_assignment(a, "--set");
     if (o.seeds) p.seeds = o.seeds;
+    if (!o.source.empty()) p.source_model = o.source;
     experiment::validate(p, "settings");
     return p;
   } catch (const std::invalid_argument& e) {
@@ -55,10 +61,28 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
     throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
   (*dir)->create_and_lock();
   const nlohmann::json config = experiment::to_json(p);
-  if ((*dir)->has_manifest())
-    (*dir)->check_same_job("experiment", config, (*dir)->read_manifest()["config"]);
-  else
-    (*dir)->write_manifest("experiment", config);
+  // A trained source is pinned by the CRC of the model it resolves to (its path may differ
+  // between machines; its bits may not).
+  nlohmann::json source = nullptr;
+  if (!p.source_model.empty()) {
+    std::string model;
+    try {
+      model = experiment::resolve_source_model(experiment::absolute_source(p.source_model));
+    } catch (const std::runtime_error& e) {
+      throw UsageError(std::string("source_model (--source): ") + e.what());
+    }
+    source = {{"model", model}, {"crc", host::file_crc32(model)}};
+  }
+  if ((*dir)->has_manifest()) {
+    const nlohmann::json stored = (*dir)->read_manifest();
+    (*dir)->check_same_job("experiment", config, stored["config"]);
+    if (!source.is_null() && stored.contains("source") && stored["source"].value("crc", 0u) != source["crc"].get<uint32_t>())
+      throw std::runtime_error(root + " was started with another source model (CRC " +
+                               std::to_string(stored["source"].value("crc", 0u)) + "; " + source["model"].get<std::string>() +
+                               " has CRC " + std::to_string(source["crc"].get<uint32_t>()) + "): use a new --out");
+  } else {
+    (*dir)->write_manifest("experiment", config, source.is_null() ? nlohmann::json::object() : nlohmann::json{{"source", source}});
+  }
   return root;
 }
 

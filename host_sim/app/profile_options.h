@@ -20,6 +20,7 @@ struct ProfileOptions {
   std::string config_file;
   std::vector<std::string> sets;
   uint32_t seeds = 0;  // 0: the profile's
+  std::string source;  // a trained source (= source_model); "": the profile's
   std::string out;
   bool list = false;
 };

@@ -156,4 +156,52 @@ refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "full",
 refused(["report", WORK + "/nowhere"], 1, "no analysis/analysis.json")
 check(not os.path.exists(WORK + "/y"), "a refused train created its --out directory")
 print(f"refusals: {time.time() - t0:.1f} s")
+
+# 4. A root kept as results are committed (issue 19): only the small result files (run.json,
+#    episodes.csv, train_summary.json, evaluation.json and evaluation/, figures; projections), no
+#    checkpoints (but the source's best), resume states, job markers or activation dataset,
+#    moved to another path with the original gone. `run` must skip every finished train /
+#    evaluate / fit job (only collect, analyze and report run), regenerate the dataset to its
+#    recorded CRCs, and `report` must reproduce report.md.
+t0 = time.time()
+kept = os.path.join(WORK, "kept")
+KEEP = ["run.json", "episodes.csv", "train_summary.json", "evaluation.json",
+        "collect.json", "projection.sfb", "fit.json", "mean.npy", "matrix.npy", "values.npy", "features.npy"]
+best = json.load(open(os.path.join(a, "source", "evaluation.json")))["best_checkpoint"]
+for dirpath, _, files in os.walk(a):
+    rel = os.path.relpath(dirpath, a)
+    for f in files:
+        relf = os.path.normpath(os.path.join(rel, f))
+        keep = (rel == "settings" or relf == "run.json" or relf == os.path.join("source", best)
+                or any(relf.endswith(os.sep + k) or relf == k for k in KEEP) or relf.endswith(".png")
+                or os.path.basename(rel) == "evaluation")
+        if "collect" in relf and f.endswith(".npy"):
+            keep = False
+        if keep and not relf.startswith(("jobs", "logs", "plan", "analysis")) and relf != "report.md":
+            os.makedirs(os.path.dirname(os.path.join(kept, relf)), exist_ok=True)
+            shutil.copy2(os.path.join(a, relf), os.path.join(kept, relf))
+check(not glob.glob(os.path.join(kept, "targets", "*", "checkpoints", "*")), "checkpoints were kept")
+report_a = open(os.path.join(a, "report.md")).read().replace(a, "ROOT")
+moved = a + "-moved"
+os.rename(a, moved)
+try:
+    r = run(RUN + ["--out", kept])
+    check(r.returncode == 0, "run of the kept root failed:\n" + r.stdout[-3000:] + r.stderr[-3000:])
+    check("(3 now, 15 before)" in r.stdout, "the kept root's finished jobs were not skipped: " + r.stdout[-400:])
+    check(open(os.path.join(kept, "report.md")).read().replace(kept, "ROOT") == report_a,
+          "report.md of the kept root differs from the original's")
+    got = results_of(kept)
+    check(got["collect/hidden.npy"] == reference["collect/hidden.npy"], "the regenerated dataset differs")
+    # A changed dataset recipe is caught: a wrong recorded CRC makes collect refuse.
+    cj = json.load(open(os.path.join(kept, "collect", "collect.json")))
+    cj["arrays"]["hidden.npy"] ^= 1
+    json.dump(cj, open(os.path.join(kept, "collect", "collect.json"), "w"))
+    os.remove(os.path.join(kept, "collect", "hidden.npy"))
+    r = run(["collect", os.path.join(kept, "source"), "--out", os.path.join(kept, "collect"), "--episodes", "4",
+             "--task", "primary"])
+    check(r.returncode != 0 and "the regenerated hidden.npy has CRC" in r.stderr, "a dataset CRC mismatch passed: " + r.stderr[-300:])
+    check(not os.path.exists(os.path.join(kept, "collect", "hidden.npy")), "a mismatching dataset was left behind")
+finally:
+    os.rename(moved, a)
+print(f"kept root: {time.time() - t0:.1f} s")
 print("pipeline end to end: ok")

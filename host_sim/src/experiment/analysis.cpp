@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/plan.h"
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/seeds.h"
@@ -160,9 +161,9 @@ namespace {
 
 // The sweeps of SPEC section 6's heatmaps. Units: the first `first` SFA and PCA outputs and
 // two full-layer neurons.
-nlohmann::json heatmaps(const std::string& root, const nlohmann::json& correlations, uint32_t grid, uint32_t layouts,
-                        sim::Task task, host::ProgressLine* progress) {
-  const std::string model = resolve_source_model(root + "/source");
+nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, const nlohmann::json& correlations,
+                        uint32_t grid, uint32_t layouts, sim::Task task, host::ProgressLine* progress) {
+  const std::string model = resolve_source_model(source_dir);
   constexpr uint32_t kBatch = 64;
   SourceFeatures source(model, "", kBatch);
   struct Space {
@@ -329,7 +330,7 @@ nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
 
 }  // namespace
 
-nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progress) {
+nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progress, const std::string& source) {
   RunDir dir(root);
   const nlohmann::json manifest = dir.read_manifest();
   if (manifest.value("stage", "") != "experiment")
@@ -341,8 +342,15 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
   nlohmann::json reference;
   a["runs"] = transfer_runs(root, &reference);
   a["reference"] = reference;
-  if (dir.exists("source/evaluation.json")) {
-    const nlohmann::json ev = read_json_file(root + "/source/evaluation.json");
+  // The source: the root's own source run, or the trained one the profile names.
+  const std::string source_dir =
+      !source.empty() ? source : (profile.source_model.empty() ? root + "/source" : absolute_source(profile.source_model));
+  if (!profile.source_model.empty() && !fs::exists(source_dir))
+    throw std::runtime_error(root + ": its source model " + source_dir + " does not exist here (source_model '" +
+                             profile.source_model + "' is resolved against the working directory; pass its path)");
+  const bool source_evaluated = fs::exists(source_dir + "/evaluation.json");
+  if (source_evaluated) {
+    const nlohmann::json ev = read_json_file(source_dir + "/evaluation.json");
     a["source"] = {{"best_episode", ev["best_episode"]}, {"test", ev["test"]}, {"reference", ev["reference"]},
                    {"curve", ev["checkpoints"]}};
   }
@@ -369,8 +377,9 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
       corr[m] = {{"units", k}, {"table", correlation_table(std::vector<float>(p, p + rows * k), rows, k, joints, dg, dob, blocked)}};
     }
     a["correlations"] = corr;
-    if (dir.exists("source/evaluation.json"))
-      a["heatmaps"] = heatmaps(root, corr, profile.heatmap_grid, profile.heatmap_layouts, profile.source.task_enum(), progress);
+    if (source_evaluated)
+      a["heatmaps"] = heatmaps(root, source_dir, corr, profile.heatmap_grid, profile.heatmap_layouts,
+                               profile.source.task_enum(), progress);
   }
   a["resources"] = resources(profile, root);
   host::write_text_atomic(root + "/analysis/analysis.json", a.dump(1) + "\n");

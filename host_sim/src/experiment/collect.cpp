@@ -31,11 +31,32 @@ struct EpisodeRows {
 };
 
 nlohmann::json settings_json(const CollectSettings& s, const std::string& model) {
-  return {{"source", s.source}, {"source_model", model}, {"task", s.task}, {"episodes", s.episodes},
-          {"epsilon", static_cast<double>(s.epsilon)}, {"seed", s.seed}, {"batch", s.batch}};
+  return {{"source", s.source}, {"source_model", model}, {"source_crc", host::file_crc32(model)},
+          {"task", s.task},     {"episodes", s.episodes}, {"epsilon", static_cast<double>(s.epsilon)},
+          {"seed", s.seed},     {"batch", s.batch}};
+}
+
+// What makes two collections the same job: the source's bits and the settings, not where the
+// files lie. Manifests written before source_crc existed compare without it.
+nlohmann::json identity_of(nlohmann::json config, bool with_crc) {
+  config.erase("source");
+  config.erase("source_model");
+  if (!with_crc) config.erase("source_crc");
+  return config;
+}
+
+bool all_arrays_present(const RunDir& out) {
+  for (const char* f : kCollectArrays)
+    if (!out.exists(f)) return false;
+  return true;
 }
 
 }  // namespace
+
+const char* const kCollectArrays[14] = {"hidden.npy",         "lengths.npy",      "episode.npy", "step.npy",
+                                        "action.npy",         "joints.npy",       "d_tip_goal.npy", "d_tip_obstacle.npy",
+                                        "obstacle_angle.npy", "path_blocked.npy", "tip.npy",     "goal.npy",
+                                        "obstacle.npy",       "reached.npy"};
 
 CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine* progress) {
   const sim::Task task = sim::parse_task(s.task, "task");
@@ -45,11 +66,17 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   const nlohmann::json config = settings_json(s, model);
   out.create_and_lock();
   CollectSummary summary;
+  nlohmann::json recorded;  // collect.json of a collection whose arrays are to be regenerated
   if (out.has_manifest()) {
-    out.check_same_job("collect", config, out.read_manifest()["config"]);
+    const nlohmann::json stored = out.read_manifest()["config"];
+    const bool with_crc = stored.contains("source_crc");
+    out.check_same_job("collect", identity_of(config, with_crc), identity_of(stored, with_crc));
     if (out.exists("collect.json")) {
-      summary.already_complete = true;
-      return summary;
+      if (all_arrays_present(out)) {
+        summary.already_complete = true;
+        return summary;
+      }
+      recorded = read_json_file(out.file("collect.json"));
     }
   } else {
     out.write_manifest("collect", config);
@@ -164,8 +191,20 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   summary.rows = t;
   summary.episodes = s.episodes;
   summary.success_pct = 100.0 * reached / s.episodes;
-  const nlohmann::json j = {{"rows", t}, {"episodes", e}, {"hidden_units", h}, {"success_pct", summary.success_pct},
-                            {"source_model", model}};
+  nlohmann::json crcs = nlohmann::json::object();
+  for (const char* f : kCollectArrays) crcs[f] = host::file_crc32(out.file(f));
+  if (recorded.contains("arrays")) {
+    for (const char* f : kCollectArrays) {
+      if (recorded["arrays"].value(f, 0u) == crcs[f].get<uint32_t>()) continue;
+      std::error_code ec;
+      for (const char* g : kCollectArrays) std::filesystem::remove(out.file(g), ec);
+      throw std::runtime_error(out.path() + ": the regenerated " + f + " has CRC " + std::to_string(crcs[f].get<uint32_t>()) +
+                               ", collect.json records " + std::to_string(recorded["arrays"].value(f, 0u)) +
+                               ": the source model or the code changed since this dataset was made (arrays removed)");
+    }
+  }
+  const nlohmann::json j = {{"rows", t},        {"episodes", e},           {"hidden_units", h},
+                            {"success_pct", summary.success_pct}, {"source_model", model}, {"arrays", crcs}};
   host::write_text_atomic(out.file("collect.json"), j.dump(2) + "\n");
   return summary;
 }

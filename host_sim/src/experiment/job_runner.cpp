@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -80,7 +81,11 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
   double total_cost = 0.0, done_cost = 0.0;
   for (const Job& j : jobs) {
     total_cost += j.cost;
-    if (std::filesystem::exists(marker(j))) {
+    // Finished: its marker, or every result file it names (a root kept without markers).
+    const bool results_present =
+        !j.results.empty() && std::all_of(j.results.begin(), j.results.end(),
+                                          [](const std::string& f) { return std::filesystem::exists(f); });
+    if (std::filesystem::exists(marker(j)) || results_present) {
       done.insert(j.id);
       done_cost += j.cost;
       ++result.skipped_done;

@@ -2,6 +2,8 @@
 
 #include <sys/stat.h>
 
+#include <filesystem>
+
 #include <algorithm>
 #include <map>
 #include <sstream>
@@ -11,6 +13,7 @@
 
 namespace sf {
 namespace experiment {
+namespace fs = std::filesystem;
 namespace {
 
 std::string quote(const std::string& s) {
@@ -24,6 +27,10 @@ std::string quote(const std::string& s) {
 
 }  // namespace
 
+std::string absolute_source(const std::string& source_model) {
+  return fs::absolute(source_model).lexically_normal().string();
+}
+
 std::string target_name(const std::string& mode, uint32_t n, uint32_t seed) {
   return mode + "-N" + std::to_string(n) + "-s" + std::to_string(seed);
 }
@@ -31,13 +38,20 @@ std::string target_name(const std::string& mode, uint32_t n, uint32_t seed) {
 std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) {
   std::vector<Job> jobs;
   auto add = [&](Job j) { jobs.push_back(std::move(j)); };
-  const std::string src = root + "/source", coll = root + "/collect";
-  add({"train-source", "train", {"train", "--config", root + "/settings/source.json", "--out", src}, {}, src,
-       static_cast<double>(p.source.episodes)});
-  add({"evaluate-source", "evaluate", {"evaluate", src}, {"train-source"}, src, 20.0});
+  const bool trained_source = !p.source_model.empty();
+  const std::string src = trained_source ? absolute_source(p.source_model) : root + "/source", coll = root + "/collect";
+  // Without a trained source the plan trains and evaluates one; everything that reads the
+  // source waits for that evaluation (it names the best checkpoint).
+  const std::vector<std::string> source_deps = trained_source ? std::vector<std::string>{} : std::vector<std::string>{"evaluate-source"};
+  if (!trained_source) {
+    add({"train-source", "train", {"train", "--config", root + "/settings/source.json", "--out", src}, {}, src,
+         static_cast<double>(p.source.episodes), {src + "/train_summary.json"}});
+    add({"evaluate-source", "evaluate", {"evaluate", src}, {"train-source"}, src, 20.0, {src + "/evaluation.json"}});
+  }
   add({"collect", "collect",
        {"collect", src, "--out", coll, "--episodes", std::to_string(p.collect_episodes), "--task", p.source.task},
-       {"evaluate-source"}, coll, p.collect_episodes / 10.0});
+       source_deps, coll, p.collect_episodes / 10.0,
+       {coll + "/collect.json", coll + "/hidden.npy", coll + "/lengths.npy"}});
   const std::vector<std::string> modes = p.mode_list();
   for (const char* method : {"pca", "sfa", "incsfa"}) {
     if (std::find(modes.begin(), modes.end(), method) == modes.end()) continue;
@@ -45,7 +59,7 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
     add({std::string("fit-") + method, "fit",
          {"features", "fit", "--method", method, "--input", coll + "/hidden.npy", "--lengths", coll + "/lengths.npy",
           "-k", std::to_string(p.k), "--out", out},
-         {"collect"}, out, 2.0});
+         {"collect"}, out, 2.0, {out + "/projection.sfb", out + "/fit.json"}});
   }
   std::vector<std::string> evaluations;
   for (uint32_t n : p.config_list())
@@ -55,10 +69,10 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
         Job t{"train-" + name, "train",
               {"train", "--config", root + "/settings/target.json", "--configs", std::to_string(n), "--seed",
                std::to_string(seed), "--transfer", mode},
-              {}, dir, static_cast<double>(p.target.episodes)};
+              {}, dir, static_cast<double>(p.target.episodes), {dir + "/train_summary.json"}};
         if (mode != "none") {
           t.args.insert(t.args.end(), {"--source", src});
-          t.deps.push_back("evaluate-source");
+          t.deps = source_deps;
         }
         if (mode == "pca" || mode == "sfa" || mode == "incsfa") {
           t.args.insert(t.args.end(), {"--projection", root + "/features/" + mode});
@@ -66,15 +80,20 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
         }
         t.args.insert(t.args.end(), {"--out", dir});
         add(t);
-        add({"evaluate-" + name, "evaluate", {"evaluate", dir, "--no-plot"}, {"train-" + name}, dir, 10.0});
+        add({"evaluate-" + name, "evaluate", {"evaluate", dir, "--no-plot"}, {"train-" + name}, dir, 10.0,
+             {dir + "/evaluation.json"}});
         evaluations.push_back("evaluate-" + name);
       }
   std::vector<std::string> analysis_deps = evaluations;
   analysis_deps.push_back("collect");
   for (const Job& j : jobs)
     if (j.kind == "fit") analysis_deps.push_back(j.id);
-  add({"analyze", "analyze", {"analyze", root}, analysis_deps, root + "/analysis", 10.0});
-  add({"report", "report", {"report", root}, {"analyze"}, root, 2.0});
+  // Analysis and report name no result files: only their markers say they ran (a root kept
+  // without markers, with more results in, analyses and reports again).
+  std::vector<std::string> analyze_args = {"analyze", root};
+  if (trained_source) analyze_args.insert(analyze_args.end(), {"--source", src});
+  add({"analyze", "analyze", analyze_args, analysis_deps, root + "/analysis", 10.0, {}});
+  add({"report", "report", {"report", root}, {"analyze"}, root, 2.0, {}});
   // Dependency levels, for stage files (GNU parallel, Slurm arrays).
   std::map<std::string, uint32_t> level;
   for (Job& j : jobs) {

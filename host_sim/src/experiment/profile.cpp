@@ -64,6 +64,8 @@ ExperimentProfile named_profile(const std::string& name) {
 Settings settings_of(ExperimentProfile& p) {
   Settings s;
   s.add("profile", &p.name, {"quick", "paper"}, "the named profile these settings start from");
+  s.add("source_model", &p.source_model, {},
+        "trained source (models/<name> or an evaluated run directory); empty: train one by source.*");
   s.append(settings_of(p.source, "source."));
   s.append(settings_of(p.target, "target."));
   s.add("collect.episodes", &p.collect_episodes, 1, 100000, "episodes of the activation dataset");

@@ -26,11 +26,6 @@ nlohmann::json settings_json(const ProtocolSettings& s) {
           {"batch", s.batch},                           {"cache_version", kCacheVersion}};
 }
 
-uint32_t file_crc(const std::string& path) {
-  const std::vector<uint8_t> b = host::read_file(path);
-  return crc32(b.data(), b.size());
-}
-
 uint32_t configs_crc(const std::vector<sim::Config>& v) {
   const std::string s = sim::configs_to_json(v.empty() ? sim::Task::kPrimary : v[0].task, v);
   return crc32(reinterpret_cast<const uint8_t*>(s.data()), s.size());
@@ -234,7 +229,7 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   for (const CheckpointFile& f : files) {
     char name[64];
     std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", f.episode);
-    const nlohmann::json key = {{"settings", settings_json(settings)}, {"sets", sets_key}, {"model_crc", file_crc(f.path)}};
+    const nlohmann::json key = {{"settings", settings_json(settings)}, {"sets", sets_key}, {"model_crc", host::file_crc32(f.path)}};
     PolicyResults r;
     if (!load_cached(dir.file(name), key, &r)) {
       std::unique_ptr<BatchPolicy> policy = make_policy(f);

@@ -13,11 +13,6 @@ namespace sf {
 namespace experiment {
 namespace {
 
-uint32_t crc_of(const std::string& path) {
-  const std::vector<uint8_t> b = host::read_file(path);
-  return crc32(b.data(), b.size());
-}
-
 features::ProjectionMethod method_of(const std::string& mode) {
   if (mode == "pca") return features::ProjectionMethod::kPca;
   if (mode == "sfa") return features::ProjectionMethod::kSfa;
@@ -54,7 +49,7 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
   t.mode = s.mode;
   if (s.mode == "none") return t;
   t.source_model = resolve_source_model(s.source);
-  t.source_crc = crc_of(t.source_model);
+  t.source_crc = host::file_crc32(t.source_model);
   const host::CnnModel m = host::read_cnn_model(t.source_model);
   t.k = m.shape.hidden;
   if (s.mode != "full") {
@@ -68,7 +63,7 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
       throw std::runtime_error(t.projection + " projects " + std::to_string(p.input_dim) + "-d inputs; the source has " +
                                std::to_string(m.shape.hidden) + " hidden units");
     t.k = p.output_dim;
-    t.projection_crc = crc_of(t.projection);
+    t.projection_crc = host::file_crc32(t.projection);
   }
   return t;
 }
@@ -91,9 +86,9 @@ TransferInputs transfer_inputs_from_json(const nlohmann::json& j) {
 
 void check_unchanged(const TransferInputs& t, const std::string& what) {
   if (t.mode == "none") return;
-  if (crc_of(t.source_model) != t.source_crc)
+  if (host::file_crc32(t.source_model) != t.source_crc)
     throw std::runtime_error(what + ": the source model " + t.source_model + " changed since this run started");
-  if (!t.projection.empty() && crc_of(t.projection) != t.projection_crc)
+  if (!t.projection.empty() && host::file_crc32(t.projection) != t.projection_crc)
     throw std::runtime_error(what + ": the projection " + t.projection + " changed since this run started");
 }
 

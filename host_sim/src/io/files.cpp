@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "slowfeat/core/crc32.h"
+
 namespace sf {
 namespace host {
 
@@ -23,6 +25,11 @@ std::vector<uint8_t> read_file(const std::string& path) {
   std::fclose(f);
   if (failed) throw std::runtime_error("error reading '" + path + "'");
   return bytes;
+}
+
+uint32_t file_crc32(const std::string& path) {
+  const std::vector<uint8_t> b = read_file(path);
+  return crc32(b.data(), b.size());
 }
 
 void write_file_atomic(const std::string& path, const void* data, size_t bytes) {

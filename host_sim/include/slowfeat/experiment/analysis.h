@@ -26,7 +26,9 @@ namespace experiment {
 // The high-level features of SPEC section 6, in the paper's table order.
 extern const char* const kHighLevelFeatures[9];
 
-nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progress = nullptr);
+// `source`: the source run or model directory (default: ROOT/source, or the profile's
+// source_model resolved against the working directory).
+nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progress = nullptr, const std::string& source = "");
 
 // Correlations of every column of `units` (rows x n_units, row-major) with each high-level
 // feature of a collected dataset (joints rows x 6, the two distances, path_blocked).

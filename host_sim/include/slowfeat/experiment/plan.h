@@ -4,7 +4,8 @@
 // finished job exits at once and an unfinished one continues from its last checkpoint.
 //
 //   RUN_ROOT/settings/{source,target}.json   the settings every train job reads (--config)
-//   RUN_ROOT/source/                          source run (primary task), evaluated
+//   RUN_ROOT/source/                          source run (primary task), evaluated; absent with
+//                                             source_model (a trained source, used as it is)
 //   RUN_ROOT/collect/                         activation dataset of the frozen source policy
 //   RUN_ROOT/features/{pca,sfa,incsfa}/       projections (slowfeat features fit)
 //   RUN_ROOT/targets/<mode>-N<n>-s<seed>/     transfer runs (secondary task), evaluated
@@ -28,11 +29,16 @@ struct Job {
   std::vector<std::string> deps;   // ids of jobs that must finish first
   std::string dir;                 // the directory the job writes (for progress and resume)
   double cost = 1.0;               // relative work (train: episodes), for the ETA
+  // Files whose presence means the job has finished even without its marker (a root whose
+  // small result files were kept, e.g. committed, without checkpoints or jobs/*.done).
+  std::vector<std::string> results;
   uint32_t stage = 0;              // dependency level (0 = no dependencies)
 };
 
 // The jobs of a profile under `root` (absolute), in an order that respects dependencies.
 std::vector<Job> plan_jobs(const ExperimentProfile& profile, const std::string& root);
+// The source directory or file the jobs read for a profile's source_model (absolute).
+std::string absolute_source(const std::string& source_model);
 // Target run directory name of one grid cell.
 std::string target_name(const std::string& mode, uint32_t n, uint32_t seed);
 

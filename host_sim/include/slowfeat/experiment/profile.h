@@ -19,6 +19,10 @@ namespace experiment {
 
 struct ExperimentProfile {
   std::string name = "paper";
+  // A trained, evaluated source to transfer from (a models/ entry or a run directory of
+  // slowfeat train + evaluate); empty: the plan trains one by `source`. The run root records
+  // the model it resolves to by CRC.
+  std::string source_model;
   TrainConfig source;              // the primary task, a fresh configuration every episode
   TrainConfig target;              // the secondary task; configs, seed and transfer per job
   uint32_t collect_episodes = 100; // SPEC section 4

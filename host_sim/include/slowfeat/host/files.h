@@ -10,6 +10,8 @@ namespace sf {
 namespace host {
 
 std::vector<uint8_t> read_file(const std::string& path);
+// CRC-32 of a whole file's bytes (the checksum run directories pin their inputs by).
+uint32_t file_crc32(const std::string& path);
 // Writes to "<path>.tmp-<pid>", flushes it to the disk (fsync), renames it over `path` and
 // flushes the directory: readers never see a partial file, even after a crash or SIGKILL.
 void write_file_atomic(const std::string& path, const void* data, size_t bytes);
