@@ -25,6 +25,11 @@ TEST(Welch, MatchesAHandComputedCase) {
   EXPECT_NEAR(w.t, 5.647863479861423, 1e-9);
   EXPECT_NEAR(w.df, 8.786747467682389, 1e-9);
   EXPECT_NEAR(w.p, 0.000343325707074492, 1e-10);
+  // The difference's 95 % interval: d +- t_{0.975, df} * se, t from scipy.stats.t.ppf(0.975, df).
+  const double se = std::sqrt(2.007 / 5 + 2.2066666666666666 / 6);
+  EXPECT_NEAR(w.diff, 71.32 - 66.36666666666667, 1e-9);
+  EXPECT_NEAR(w.ci_high - w.diff, 2.2705539158012717 * se, 1e-7);
+  EXPECT_NEAR(w.diff - w.ci_low, 2.2705539158012717 * se, 1e-7);
   // Symmetric in its arguments up to the sign of t.
   EXPECT_NEAR(welch_t_test(b, a).t, -w.t, 1e-12);
   EXPECT_NEAR(welch_t_test(b, a).p, w.p, 1e-15);
@@ -39,6 +44,25 @@ TEST(Welch, StudentTailMatchesKnownValues) {
   EXPECT_NEAR(student_t_two_sided(1.5, 1), 1 - 2 * std::atan(1.5) / M_PI, 1e-12);
   EXPECT_NEAR(student_t_two_sided(0.0, 7), 1.0, 1e-12);
   EXPECT_NEAR(incomplete_beta(2, 3, 0.4), 0.5248, 1e-12);  // 1 - sum_{j<2} C(4,j) 0.4^j 0.6^(4-j)
+}
+
+TEST(Welch, CriticalValueInvertsTheTail) {
+  EXPECT_NEAR(student_t_critical(0.05, 10), 2.228138851986273, 1e-9);
+  EXPECT_NEAR(student_t_critical(0.05, 1), 12.706204736174698, 1e-7);  // Cauchy: tan(0.475 pi)
+  EXPECT_NEAR(student_t_critical(1.0, 5), 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(student_t_critical(0.0, 5)));
+}
+
+TEST(Holm, StepDownAdjustment) {
+  // Sorted 0.005, 0.01, 0.03, 0.04 with m = 4: 0.02, 0.03, 0.06, max(0.06, 0.04) = 0.06.
+  const std::vector<double> adj = holm_adjust({0.01, 0.04, 0.03, 0.005});
+  ASSERT_EQ(adj.size(), 4u);
+  EXPECT_NEAR(adj[0], 0.03, 1e-15);
+  EXPECT_NEAR(adj[1], 0.06, 1e-15);
+  EXPECT_NEAR(adj[2], 0.06, 1e-15);
+  EXPECT_NEAR(adj[3], 0.02, 1e-15);
+  EXPECT_EQ(holm_adjust({0.6, 0.9}), (std::vector<double>{1.0, 1.0}));
+  EXPECT_TRUE(holm_adjust({}).empty());
 }
 
 TEST(Pearson, IsBoundedAndUndefinedForConstants) {
@@ -73,6 +97,12 @@ TEST(TransferStatistics, PoolsSeedsAndTestsEveryPair) {
   EXPECT_EQ(t["b"], "sfa");
   EXPECT_NEAR(t["pooled"]["p"].get<double>(), welch_t_test({60, 61, 59, 66, 64, 65}, {70, 72, 71, 74, 73, 75}).p, 1e-15);
   EXPECT_NEAR(t["seeds"]["p"].get<double>(), welch_t_test({60, 65}, {71, 74}).p, 1e-15);
+  // One pair in the family: Holm leaves its p as it is; the interval brackets the difference.
+  EXPECT_NEAR(t["pooled"]["p_holm"].get<double>(), t["pooled"]["p"].get<double>(), 1e-15);
+  EXPECT_NEAR(t["pooled"]["diff"].get<double>(), 62.5 - 72.5, 1e-12);
+  EXPECT_LT(t["pooled"]["ci"][0].get<double>(), -10.0);
+  EXPECT_GT(t["pooled"]["ci"][1].get<double>(), -10.0);
+  EXPECT_LT(t["pooled"]["ci"][1].get<double>(), 0.0);
 }
 
 TEST(Plan, JobsFollowTheirDependencies) {

@@ -107,13 +107,25 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
         const std::string& a = modes[i];
         const std::string& b = modes[j];
         if (!pooled.count(a) || !pooled.count(b)) continue;
-        const WelchResult w = welch_t_test(pooled[a], pooled[b]);
         nlohmann::json t = {{"a", a}, {"b", b}, {"mean_a", mean_of(pooled[a])}, {"mean_b", mean_of(pooled[b])}};
-        if (w.defined) t["pooled"] = {{"t", w.t}, {"df", w.df}, {"p", w.p}};
-        const WelchResult s = welch_t_test(seed_means[a], seed_means[b]);
-        if (s.defined) t["seeds"] = {{"t", s.t}, {"df", s.df}, {"p", s.p}};
+        auto put = [&t](const char* key, const WelchResult& w) {
+          if (w.defined)
+            t[key] = {{"t", w.t}, {"df", w.df}, {"p", w.p}, {"diff", w.diff}, {"ci", {w.ci_low, w.ci_high}}};
+        };
+        put("pooled", welch_t_test(pooled[a], pooled[b]));
+        put("seeds", welch_t_test(seed_means[a], seed_means[b]));
         tests.push_back(t);
       }
+    // Holm across the pairs tested at this N, separately for the two ways of testing.
+    for (const char* key : {"pooled", "seeds"}) {
+      std::vector<double> p;
+      for (const nlohmann::json& t : tests)
+        if (t.contains(key)) p.push_back(t[key]["p"].get<double>());
+      const std::vector<double> adj = holm_adjust(p);
+      size_t i = 0;
+      for (nlohmann::json& t : tests)
+        if (t.contains(key)) t[key]["p_holm"] = adj[i++];
+    }
     out[std::to_string(n)] = {{"modes", cell}, {"welch", tests}};
   }
   return out;
@@ -222,33 +234,44 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "\n\n";
 
   md << "### Welch's t-test between modes\n\n"
-        "p-values (two-sided) over the pooled test results, as the paper computes them; in parentheses over the "
-        "per-seed means when both sides have at least two seeds. The paper: SFA vs full p = 0.082 (N = 50), 0.022 "
-        "(N = 100), 0.041 (N = 200).\n\n| pair |";
-  for (uint32_t n : configs) md << " N = " << n << " |";
-  md << "\n| --- |";
-  for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
-  md << "\n";
-  for (size_t i = 0; i < modes.size(); ++i)
-    for (size_t j = i + 1; j < modes.size(); ++j) {
-      md << "| " << modes[i] << " vs " << modes[j] << " |";
-      for (uint32_t n : configs) {
-        std::string cellv = " — ";
-        for (const nlohmann::json& t : stats[std::to_string(n)]["welch"])
-          if (t["a"] == modes[i] && t["b"] == modes[j]) {
-            const double d = t["mean_a"].get<double>() - t["mean_b"].get<double>();
-            cellv = " " + (t.contains("pooled") ? fmt_p(t["pooled"]["p"].get<double>()) : std::string("n/a")) +
-                    (t.contains("seeds") ? " (" + fmt_p(t["seeds"]["p"].get<double>()) + ")" : std::string()) +
-                    " [" + (d >= 0 ? "+" : "") + fmt(d) + "]";
-            if (((modes[i] == "full" && modes[j] == "sfa") || (modes[i] == "sfa" && modes[j] == "full")) &&
+        "Two-sided p-values, Holm-corrected across the pairs tested at each N (in parentheses), and the "
+        "difference of the means (first mode minus second, points of % path) with its 95 % confidence interval. "
+        "First over the pooled test results (seeds x results), as the paper computes them, then over the per-seed "
+        "means (a seed is one training run: the honest unit when the seeds differ more than the results of one "
+        "run). The paper: SFA vs full p = 0.082 (N = 50), 0.022 (N = 100), 0.041 (N = 200).\n\n";
+  for (const char* key : {"pooled", "seeds"}) {
+    md << (std::string(key) == "pooled" ? "Pooled test results:\n\n" : "Per-seed means:\n\n") << "| pair |";
+    for (uint32_t n : configs) md << " N = " << n << " |";
+    md << "\n| --- |";
+    for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
+    md << "\n";
+    for (size_t i = 0; i < modes.size(); ++i)
+      for (size_t j = i + 1; j < modes.size(); ++j) {
+        md << "| " << modes[i] << " vs " << modes[j] << " |";
+        for (uint32_t n : configs) {
+          std::string cellv = " — ";
+          for (const nlohmann::json& t : stats[std::to_string(n)]["welch"]) {
+            if (t["a"] != modes[i] || t["b"] != modes[j]) continue;
+            if (!t.contains(key)) {
+              cellv = " n/a ";
+              continue;
+            }
+            const nlohmann::json& w = t[key];
+            const double d = w["diff"].get<double>();
+            cellv = " " + fmt_p(w["p"].get<double>()) + " (" + fmt_p(w["p_holm"].get<double>()) + "); " +
+                    (d >= 0 ? "+" : "") + fmt(d) + " [" + fmt(w["ci"][0].get<double>()) + ", " +
+                    fmt(w["ci"][1].get<double>()) + "]";
+            if (std::string(key) == "pooled" &&
+                ((modes[i] == "full" && modes[j] == "sfa") || (modes[i] == "sfa" && modes[j] == "full")) &&
                 kPaperSfaVsFullP.count(n))
               cellv += "; paper " + fmt_p(kPaperSfaVsFullP.at(n));
           }
-        md << cellv << " |";
+          md << cellv << " |";
+        }
+        md << "\n";
       }
-      md << "\n";
-    }
-  md << "\n(In square brackets: mean of the first mode minus the second, in points of % path.)\n\n";
+    md << "\n";
+  }
   md << "![learning curves](analysis/fig_curves.png)\n\n";
 
   // Source policy.

@@ -1,5 +1,6 @@
 #include "slowfeat/experiment/statistics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -66,8 +67,38 @@ WelchResult welch_t_test(const std::vector<double>& a, const std::vector<double>
   r.t = (mean_of(a) - mean_of(b)) / std::sqrt(va + vb);
   r.df = (va + vb) * (va + vb) / (va * va / (na - 1.0) + vb * vb / (nb - 1.0));
   r.p = student_t_two_sided(r.t, r.df);
+  r.diff = mean_of(a) - mean_of(b);
+  const double half = student_t_critical(0.05, r.df) * std::sqrt(va + vb);
+  r.ci_low = r.diff - half;
+  r.ci_high = r.diff + half;
   r.defined = true;
   return r;
+}
+
+double student_t_critical(double p, double df) {
+  if (!(p > 0.0) || p > 1.0 || !(df > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  // The tail probability falls monotonically in t: bisect (to ~1e-12 relative).
+  double lo = 0.0, hi = 1.0;
+  while (student_t_two_sided(hi, df) > p && hi < 1e12) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (student_t_two_sided(mid, df) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::vector<double> holm_adjust(const std::vector<double>& p) {
+  const size_t m = p.size();
+  std::vector<size_t> order(m);
+  for (size_t i = 0; i < m; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  std::vector<double> out(m);
+  double running = 0.0;
+  for (size_t j = 0; j < m; ++j) {
+    running = std::max(running, std::min(1.0, static_cast<double>(m - j) * p[order[j]]));
+    out[order[j]] = running;
+  }
+  return out;
 }
 
 double pearson(const double* x, const double* y, size_t n, size_t sx, size_t sy) {
