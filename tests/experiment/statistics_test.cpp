@@ -157,6 +157,11 @@ TEST(Profile, QuickAndPaperAreValidAndRefuseNonsense) {
   p = named_profile("quick");
   p.source.transfer.mode = "sfa";
   EXPECT_THROW(validate(p, "x"), std::invalid_argument);
+  // A text setting takes a bare number as text (grid.configs=20 is the one-element list).
+  p = named_profile("quick");
+  settings_of(p).apply_assignment("grid.configs=20", "--set");
+  EXPECT_EQ(p.configs, "20");
+  EXPECT_EQ(p.config_list(), std::vector<uint32_t>{20});
 }
 
 }  // namespace

@@ -135,6 +135,9 @@ void Settings::apply_assignment(const std::string& assignment, const std::string
     throw std::invalid_argument(what + ": '" + assignment + "' is not key=value");
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+  // A text setting takes the text as written: grid.configs=20 is the list "20", not a number.
+  for (const Field& f : fields_)
+    if (f.key == key && f.get().is_string() && !value.is_string()) value = nlohmann::json::value_t::discarded;
   if (value.is_discarded()) {
     // A bare word: a string setting. JSON text must be UTF-8 (the parser checks files; this
     // checks the command line), or every later dump of the settings, from an error message
