@@ -224,11 +224,14 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
     pending = 0;
   };
   sim::Rasterizer raster;
-  auto render = [&](size_t map, size_t cell, sim::Vec2 tip, sim::Vec2 goal, const sim::ObstacleShape& obstacle,
-                    const sim::Config& c) {
+  // Distractors at fresh random places for every frame: a layout's fixed distractors would sit
+  // under the tip at the same cells of every unit's map, a systematic artefact, not a response.
+  auto render = [&](size_t map, size_t cell, sim::Vec2 tip, sim::Vec2 goal, const sim::ObstacleShape& obstacle) {
     sim::DynamicScene scene;
     scene.tip = tip;
-    scene.distractors = c.distractor_position;
+    for (sim::Vec2& d : scene.distractors)
+      d = {rng.uniform_double(-hx + sim::kDistractorRadius, hx - sim::kDistractorRadius),
+           rng.uniform_double(-hy + sim::kDistractorRadius, hy - sim::kDistractorRadius)};
     for (sim::Rgb& col : scene.distractor_colours) col = sim::Rgb{128, 0, 128};
     if (!sim::ur10_inverse_tool_down(tip, &scene.joints).is_ok()) return;
     raster.set_static_scene(obstacle, goal);
@@ -245,14 +248,23 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
     const sim::ObstacleShape obstacle = sim::make_obstacle(task, c.obstacle_position, c.obstacle_angle);
     for (size_t cell = 0; cell < cells; ++cell) {
       const double fx = (static_cast<double>(cell % grid) + 0.5) / grid, fy = (static_cast<double>(cell / grid) + 0.5) / grid;
-      // Row 0 is the far edge (+y), as in the camera image.
-      const sim::Vec2 tip{-hx + 2 * hx * fx, hy - 2 * hy * fy};
-      if (on_table(tip, r) && !sim::disc_intersects(tip, r, obstacle)) render(0, cell, tip, c.goal, obstacle, c);
+      // Row 0 is the far edge (+y), as in the camera image. The tip lies anywhere in its cell
+      // (uniform), so that a cell averages the response over its area: at one fixed point per
+      // cell the map samples the network's pixel-level response at that exact point, and a
+      // sharp one makes a single cell stand out in every unit's map.
+      const double jx = rng.uniform_double(-0.5, 0.5) / grid, jy = rng.uniform_double(-0.5, 0.5) / grid;
+      const sim::Vec2 tip{-hx + 2 * hx * (fx + jx), hy - 2 * hy * (fy + jy)};
+      // A tip within reach of the layout's goal is a state the policy never acts in (the episode
+      // ends there) and hides the marker: left out, or the layout's goal cells stand out in
+      // every unit's map.
+      if (on_table(tip, r) && !sim::disc_intersects(tip, r, obstacle) &&
+          sim::distance(tip, c.goal) >= sim::kGoalReachedDistance)
+        render(0, cell, tip, c.goal, obstacle);
       const sim::Vec2 offset{-0.5 + fx, 0.5 - fy};
       for (int attempt = 0; attempt < 20; ++attempt) {  // a tip with tip + offset on the table
         const sim::Vec2 t{rng.uniform_double(-hx + r, hx - r), rng.uniform_double(-hy + r, hy - r)};
         if (!on_table(t + offset, sim::kGoalRadius) || sim::disc_intersects(t, r, obstacle)) continue;
-        render(1, cell, t, t + offset, obstacle, c);
+        render(1, cell, t, t + offset, obstacle);
         break;
       }
       for (int attempt = 0; attempt < 20; ++attempt) {  // the obstacle's centroid at tip + offset
@@ -260,7 +272,7 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
         if (!on_table(t + offset, 0.0)) continue;
         const sim::ObstacleShape moved = sim::make_obstacle(task, t + offset, c.obstacle_angle);
         if (sim::disc_intersects(t, r, moved)) continue;
-        render(2, cell, t, c.goal, moved, c);
+        render(2, cell, t, c.goal, moved);
         break;
       }
     }
@@ -284,8 +296,11 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
       std::vector<float> m(static_cast<size_t>(count) * cells, std::numeric_limits<float>::quiet_NaN());
       for (uint32_t k = 0; k < count; ++k, ++u)
         for (size_t cell = 0; cell < cells; ++cell) {
+          // A cell at the table's edge holds the tip only for the few positions of its area that
+          // are reachable: with fewer than a quarter of the layouts' samples it is left blank
+          // rather than drawn from a handful of frames.
           const uint32_t c = counts[map * cells + cell];
-          if (c) m[k * cells + cell] = static_cast<float>(sums[(map * n_units + u) * cells + cell] / c);
+          if (c && c * 4 >= layouts) m[k * cells + cell] = static_cast<float>(sums[(map * n_units + u) * cells + cell] / c);
         }
       const std::string file = std::string("heatmap_") + maps[map] + "_" + name + ".npy";
       host::write_npy<float>(root + "/analysis/" + file, {count, grid, grid}, m.data());

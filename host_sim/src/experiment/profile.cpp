@@ -56,8 +56,8 @@ ExperimentProfile named_profile(const std::string& name) {
   p.collect_episodes = 60;
   p.configs = "20,50";
   p.seeds = 1;
-  p.heatmap_grid = 12;
-  p.heatmap_layouts = 12;
+  p.heatmap_grid = 16;
+  p.heatmap_layouts = 32;
   return p;
 }
 

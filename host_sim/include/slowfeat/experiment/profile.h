@@ -31,8 +31,11 @@ struct ExperimentProfile {
   std::string configs = "20,50,100,200";  // N of the secondary task's training sets
   uint32_t seeds = 3;              // training seeds of every (mode, N): first_seed, first_seed + 1, ...
   uint32_t first_seed = 1;         // (run other seeds on another machine, merge with slowfeat report)
-  uint32_t heatmap_grid = 16;      // cells per side of the heatmaps
-  uint32_t heatmap_layouts = 24;   // goal / obstacle layouts averaged per cell
+  // Heatmaps (analysis.h): 24 x 24 cells averaged over 128 layouts give maps smooth enough to
+  // compare with the paper's by eye (docs/experiment.md, "Heatmaps"); with few layouts a cell
+  // where one layout has its goal next to the tip stands out in every unit's map.
+  uint32_t heatmap_grid = 24;      // cells per side of the heatmaps
+  uint32_t heatmap_layouts = 128;  // goal / obstacle layouts averaged per cell
 
   std::vector<std::string> mode_list() const;
   std::vector<uint32_t> config_list() const;
