@@ -30,10 +30,23 @@ int main(int argc, char** argv) {
   sf::app::add_report_command(app, exit);
   sf::app::add_export_command(app, exit);
   sf::app::add_quant_command(app, exit);
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* c : app.get_subcommands([](const CLI::App*) { return true; })) known = known || c->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "slowfeat: error: unknown command '%s'\nRun with --help for the list of commands.\n", argv[1]);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version arrive as "parse errors" with status 0: CLI11 prints them. Every
+    // real usage error (a missing option, an extra argument, a value out of range) exits 2
+    // with the program's prefix, like the usage errors the commands find themselves.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::fprintf(stderr, "slowfeat: error: %s\nRun with --help for more information.\n", e.what());
+    return 2;
   } catch (const sf::app::UsageError& e) {
     std::fprintf(stderr, "slowfeat: error: %s\n", e.what());
     return 2;

@@ -52,6 +52,16 @@ expect(["train", "--task", "primary"], 2, "--out RUN_DIR is required")
 expect(["train", "--task", "primary", "--config", WORK + "/missing.json", "--out", WORK + "/a"], 1, "cannot open", "missing.json")
 open(WORK + "/bad.json", "w").write("{not json")
 expect(["train", "--task", "primary", "--config", WORK + "/bad.json", "--out", WORK + "/a"], 2, "bad.json: not valid JSON")
+# Parse errors CLI11 finds (an unknown option, an extra argument, a missing required one, a
+# value outside a checked range) are usage errors too: exit 2 with the program's prefix.
+expect(["train", "--task", "primary", "--bogus", "--out", WORK + "/a"], 2, "slowfeat: error:", "--bogus")
+expect(["evaluate", WORK + "/a", WORK + "/b"], 2, "slowfeat: error:", "argument was not expected")
+expect(["features", "fit", "--method", "sfa"], 2, "slowfeat: error:", "required")
+expect(["evaluate", "--policy", "scripted", "--task", "primary", "--epsilon", "3"], 2, "slowfeat: error:", "--epsilon")
+expect(["nosuchcommand"], 2, "slowfeat: error: unknown command 'nosuchcommand'")
+r = subprocess.run([SLOWFEAT, "train", "--help"], capture_output=True, text=True)
+if r.returncode != 0 or "--task" not in r.stdout:
+    failures.append(f"train --help: exit {r.returncode}, output {r.stdout[:200]}")
 if os.path.exists(WORK + "/a"):
     failures.append("a refused command created its --out directory")
 # An existing run with another configuration: refused, differing keys named, nothing touched.

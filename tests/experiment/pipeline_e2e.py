@@ -201,6 +201,11 @@ try:
              "--task", "primary"])
     check(r.returncode != 0 and "the regenerated hidden.npy has CRC" in r.stderr, "a dataset CRC mismatch passed: " + r.stderr[-300:])
     check(not os.path.exists(os.path.join(kept, "collect", "hidden.npy")), "a mismatching dataset was left behind")
+    # A report whose figures cannot be drawn says so and exits non-zero.
+    r = subprocess.run([SLOWFEAT, "report", kept], capture_output=True, text=True,
+                       env=dict(os.environ, SLOWFEAT_PYTHON="/bin/false"))
+    check(r.returncode == 1 and "figures were not drawn" in r.stderr, f"report without figures: exit {r.returncode}, {r.stderr[-300:]}")
+    check("figures were not drawn" in open(os.path.join(kept, "report.md")).read(), "report.md does not say its figures are missing")
 finally:
     os.rename(moved, a)
 print(f"kept root: {time.time() - t0:.1f} s")

@@ -140,6 +140,7 @@ if prefix is not None:
     if not prefix:
         os.chmod(d, 0o755)
     expect_failure(r, "evaluate of an unwritable run", re.escape(d) + r"\S*'?: .*Permission denied \[EACCES\]")
+    check("result 1/" not in r.stderr, "evaluate of an unwritable run computed results before it failed: " + r.stderr[-300:])
     nothing_complete(d, "evaluate of an unwritable run", {"evaluation.json"})
     print("unwritable directory: ok")
 print("resource faults: ok")

@@ -63,6 +63,15 @@ TEST(Settings, ErrorsNameTheSourceAndTheKey) {
   EXPECT_NE(error_of([&] { sf::experiment::validate(c, "settings"); }).find("dqn.replay_capacity"), std::string::npos);
 }
 
+TEST(Settings, DeepNestingIsRefusedNotRecursedInto) {
+  nlohmann::json deep = 1;
+  for (int i = 0; i < 200; ++i) deep = nlohmann::json{{"a", std::move(deep)}};
+  TrainConfig c;
+  sf::experiment::Settings s = sf::experiment::settings_of(c);
+  EXPECT_NE(error_of([&] { s.apply(deep, "deep.json"); }).find("nest deeper than 32 levels"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)sf::experiment::flatten_json(deep); }).find("nest deeper"), std::string::npos);
+}
+
 TEST(Settings, DifferingKeysListsEveryChange) {
   TrainConfig a, b;
   b.seed = 2;

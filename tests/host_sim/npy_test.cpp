@@ -132,7 +132,36 @@ TEST(Files, AtomicWriteLeavesNoTemporary) {
   const std::string p = temp_path("atomic.txt");
   sf::host::write_text_atomic(p, "hello");
   EXPECT_EQ(sf::host::read_file(p).size(), 5u);
-  EXPECT_THROW(sf::host::write_text_atomic("/nonexistent-dir/x.txt", "x"), std::runtime_error);
+  // Missing parents are created; a parent that is a file is an error naming the path.
+  const std::string nested = temp_path("atomic-parent") + "/a/b.txt";
+  sf::host::write_text_atomic(nested, "x");
+  EXPECT_EQ(sf::host::read_file(nested).size(), 1u);
+  EXPECT_THROW(sf::host::write_text_atomic(p + "/x.txt", "x"), std::runtime_error);
+}
+
+TEST(Npy, HeaderIsParsedAsADict) {
+  // A key's name inside another value is not the key; keys twice, unknown keys, text after
+  // the dict and a non-boolean fortran_order are refused.
+  auto rejection = [](const std::string& header) {
+    try {
+      sf::host::parse_npy(npy_with_header(header, 4), "h.npy");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NO_THROW(sf::host::parse_npy(npy_with_header("{'shape': (1,), 'fortran_order': False, 'descr': '<f4'}", 4), "o.npy"));
+  EXPECT_NE(rejection("{'descr': '<f4', 'descr': '<f4', 'fortran_order': False, 'shape': (1,), }").find("given twice"),
+            std::string::npos);
+  EXPECT_NE(rejection("{'descr': '<f4', 'fortran_order': False, 'shape': (1,), 'extra': 1}").find("unknown key 'extra'"),
+            std::string::npos);
+  EXPECT_NE(rejection("{'descr': '<f4', 'fortran_order': 0, 'shape': (1,), }").find("is not True or False"),
+            std::string::npos);
+  EXPECT_NE(rejection("{'descr': '<f4', 'fortran_order': False, 'shape': (1,), } x").find("text after the dict"),
+            std::string::npos);
+  EXPECT_NE(rejection("{'descr': \"'shape': (9,)\", 'fortran_order': False, 'shape': (1,), }").find("not supported"),
+            std::string::npos);
+  EXPECT_NE(rejection("'descr': '<f4'").find("not a dict"), std::string::npos);
 }
 
 }  // namespace

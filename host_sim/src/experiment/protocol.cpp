@@ -222,7 +222,9 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   const std::vector<CheckpointFile> files = dir.checkpoints();
   if (files.empty())
     throw std::runtime_error(dir.path() + ": no model checkpoints yet (checkpoints/episode-*.sfb); train first");
-  host::make_directories(dir.file("evaluation"));
+  // Both places the evaluation writes, proven writable before minutes of computing.
+  host::check_writable_directory(dir.path());
+  host::check_writable_directory(dir.file("evaluation"));
   const nlohmann::json sets_key = {{"validation", configs_crc(validation)}, {"test", configs_crc(test)}};
 
   RunEvaluation ev;

@@ -187,7 +187,10 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
         fs::copy_file(e.path(), out_root + "/analysis/" + e.path().filename().string(), fs::copy_options::overwrite_existing);
   }
   std::string error;
-  if (!run_plot(out_root, &error)) outcome.warnings.push_back("figures were not drawn: " + error);
+  if (!run_plot(out_root, &error)) {
+    outcome.figures_error = error;
+    outcome.warnings.push_back("figures were not drawn: " + error);
+  }
 
   auto ref_mean = [&](const char* name) {
     return a0["reference"].is_null() ? NAN : mean_of(values(a0["reference"][name]["test_path"]));

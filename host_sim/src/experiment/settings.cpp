@@ -11,11 +11,18 @@ namespace sf {
 namespace experiment {
 namespace {
 
+// Settings nest a few levels (source.dqn.lr); a limit keeps a hostile or broken file from
+// recursing until the stack overflows.
+constexpr int kMaxSettingsDepth = 32;
+
 void flatten_into(const nlohmann::json& v, const std::string& prefix,
-                  std::vector<std::pair<std::string, nlohmann::json>>* out) {
+                  std::vector<std::pair<std::string, nlohmann::json>>* out, int depth = 0) {
   if (v.is_object() && !v.empty()) {
+    if (depth >= kMaxSettingsDepth)
+      throw std::invalid_argument("settings nest deeper than " + std::to_string(kMaxSettingsDepth) + " levels at '" +
+                                  prefix.substr(0, 200) + "'");
     for (auto it = v.begin(); it != v.end(); ++it)
-      flatten_into(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+      flatten_into(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out, depth + 1);
   } else {
     out->emplace_back(prefix, v);
   }

@@ -35,7 +35,10 @@ uint32_t file_crc32(const std::string& path) {
 void write_file_atomic(const std::string& path, const void* data, size_t bytes) {
   // Temporary name in the same directory, data flushed to the disk, then a rename (atomic on
   // POSIX) and a flush of the directory entry: after a crash or SIGKILL at any moment the path
-  // holds either the old file or the complete new one.
+  // holds either the old file or the complete new one. Missing parent directories are created
+  // (one rule for every output, --out a/b.npy as much as --out DIR).
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) make_directories(parent.string());
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + errno_text(errno));
@@ -79,6 +82,15 @@ void make_directories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) throw std::runtime_error("cannot create directory '" + path + "': " + errno_text(ec.value()));
+}
+
+void check_writable_directory(const std::string& dir) {
+  make_directories(dir);
+  const std::string probe = dir + "/.write-probe-" + std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write into '" + dir + "': " + errno_text(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 std::string errno_text(int error) {

@@ -1,6 +1,7 @@
 #include "slowfeat/host/npy.h"
 
 #include <cstring>
+#include <map>
 #include <stdexcept>
 
 #include "slowfeat/host/files.h"
@@ -33,27 +34,66 @@ size_t descr_item_bytes(const std::string& descr) {
   throw std::runtime_error("'" + path + "' is not a readable .npy file: " + why);
 }
 
-// Finds the value text after 'key': in the header dict.
-std::string dict_value(const std::string& header, const std::string& key, const std::string& path) {
-  const size_t k = header.find("'" + key + "'");
-  if (k == std::string::npos) fail(path, "header has no '" + key + "'");
-  size_t v = header.find(':', k);
-  if (v == std::string::npos) fail(path, "malformed header");
-  ++v;
-  while (v < header.size() && header[v] == ' ') ++v;
-  size_t end = v;
-  if (header[v] == '(') {
-    end = header.find(')', v);
-    if (end == std::string::npos) fail(path, "malformed shape");
-    return header.substr(v, end - v + 1);
+// The header is a Python dict literal, e.g. {'descr': '<f4', 'fortran_order': False,
+// 'shape': (3, 4), }: parsed as such (keys and values in order, each value a quoted string, a
+// bare word or a tuple), so that a key's name inside another value cannot be mistaken for the
+// key, a key given twice or an unknown key is refused, and nothing after the dict goes unread.
+std::map<std::string, std::string> parse_header_dict(const std::string& header, const std::string& path) {
+  size_t i = 0;
+  auto skip = [&] {
+    while (i < header.size() && (header[i] == ' ' || header[i] == '\t')) ++i;
+  };
+  auto quoted = [&](const char* what) {
+    if (i >= header.size() || (header[i] != '\'' && header[i] != '"')) fail(path, std::string("header: expected a quoted ") + what);
+    const char q = header[i];
+    const size_t end = header.find(q, i + 1);
+    if (end == std::string::npos) fail(path, std::string("header: unterminated ") + what);
+    const std::string v = header.substr(i + 1, end - i - 1);
+    i = end + 1;
+    return v;
+  };
+  std::map<std::string, std::string> out;
+  skip();
+  if (i >= header.size() || header[i] != '{') fail(path, "header is not a dict");
+  ++i;
+  for (;;) {
+    skip();
+    if (i < header.size() && header[i] == '}') break;
+    const std::string key = quoted("key");
+    skip();
+    if (i >= header.size() || header[i] != ':') fail(path, "header: no ':' after '" + key + "'");
+    ++i;
+    skip();
+    std::string value;
+    if (i < header.size() && (header[i] == '\'' || header[i] == '"')) {
+      value = "'" + quoted("value") + "'";
+    } else if (i < header.size() && header[i] == '(') {
+      const size_t end = header.find(')', i);
+      if (end == std::string::npos) fail(path, "malformed shape");
+      value = header.substr(i, end - i + 1);
+      i = end + 1;
+    } else {
+      const size_t start = i;
+      while (i < header.size() && header[i] != ',' && header[i] != '}' && header[i] != ' ') ++i;
+      value = header.substr(start, i - start);
+    }
+    if (key != "descr" && key != "fortran_order" && key != "shape") fail(path, "header: unknown key '" + key + "'");
+    if (!out.emplace(key, value).second) fail(path, "header: key '" + key + "' given twice");
+    skip();
+    if (i < header.size() && header[i] == ',') {
+      ++i;
+      continue;
+    }
+    skip();
+    if (i >= header.size() || header[i] != '}') fail(path, "header: expected ',' or '}' after '" + key + "'");
+    break;
   }
-  if (header[v] == '\'') {
-    end = header.find('\'', v + 1);
-    if (end == std::string::npos) fail(path, "malformed descr");
-    return header.substr(v + 1, end - v - 1);
-  }
-  while (end < header.size() && header[end] != ',' && header[end] != '}') ++end;
-  return header.substr(v, end - v);
+  ++i;  // past '}'
+  while (i < header.size() && (header[i] == ' ' || header[i] == '\n' || header[i] == '\t' || header[i] == '\0')) ++i;
+  if (i != header.size()) fail(path, "header: text after the dict");
+  for (const char* k : {"descr", "fortran_order", "shape"})
+    if (!out.count(k)) fail(path, std::string("header has no '") + k + "'");
+  return out;
 }
 
 }  // namespace
@@ -129,16 +169,20 @@ NpyArray parse_npy(const std::vector<uint8_t>& file, const std::string& path) {
   if (header_start + header_len > file.size()) fail(path, "truncated header");
   const std::string header(reinterpret_cast<const char*>(file.data() + header_start), header_len);
 
+  const std::map<std::string, std::string> dict = parse_header_dict(header, path);
   NpyArray a;
-  a.descr = dict_value(header, "descr", path);
+  const std::string& descr = dict.at("descr");
+  if (descr.size() < 2 || descr.front() != '\'') fail(path, "descr " + descr + " is not a string");
+  a.descr = descr.substr(1, descr.size() - 2);
   if (a.descr == "<b1" || a.descr == "=b1") a.descr = "|b1";
   if (a.descr == "<u1" || a.descr == "=u1") a.descr = "|u1";
   if (a.descr == "<i1" || a.descr == "=i1") a.descr = "|i1";
   if (descr_item_bytes(a.descr) == 0)
     fail(path, "dtype '" + a.descr + "' is not supported (little-endian numeric types only)");
-  if (dict_value(header, "fortran_order", path).find("False") == std::string::npos)
-    fail(path, "Fortran-order arrays are not supported (save with np.ascontiguousarray)");
-  const std::string shape = dict_value(header, "shape", path);
+  const std::string& order = dict.at("fortran_order");
+  if (order == "True") fail(path, "Fortran-order arrays are not supported (save with np.ascontiguousarray)");
+  if (order != "False") fail(path, "fortran_order " + order + " is not True or False");
+  const std::string& shape = dict.at("shape");
   if (shape.empty() || shape[0] != '(') fail(path, "shape " + shape + " is not a tuple");
   size_t i = 1;
   while (i < shape.size()) {

@@ -21,6 +21,7 @@ struct ReportOutcome {
   std::string report;                  // path of report.md
   std::vector<std::string> figures;    // PNG files written
   std::vector<std::string> warnings;
+  std::string figures_error;           // why the figures could not be drawn ("" when they were)
 };
 
 // Reads ROOT/analysis/analysis.json of every root; writes into `out_root` (the first root if

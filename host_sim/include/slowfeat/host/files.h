@@ -14,10 +14,15 @@ std::vector<uint8_t> read_file(const std::string& path);
 uint32_t file_crc32(const std::string& path);
 // Writes to "<path>.tmp-<pid>", flushes it to the disk (fsync), renames it over `path` and
 // flushes the directory: readers never see a partial file, even after a crash or SIGKILL.
+// Creates the missing parent directories first.
 void write_file_atomic(const std::string& path, const void* data, size_t bytes);
 void write_text_atomic(const std::string& path, const std::string& text);
 // Creates a directory and its parents; fine if it exists.
 void make_directories(const std::string& path);
+// Creates `dir` if needed and proves a file can be written there (creates and removes a probe
+// file); throws naming the directory and the system's reason otherwise. For commands that
+// would otherwise compute for minutes before their first write fails.
+void check_writable_directory(const std::string& dir);
 // The system's reason for an errno value with its symbolic name, e.g. "File too large
 // [EFBIG]": error messages name the errno so that a disk-full or permission failure is
 // recognisable in any locale and in scripts.

@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""The shipped source policy (models/<name>, tools/models/ship_source.sh) as a user meets it:
+it loads and, re-evaluated here, reproduces its recorded protocol results bit for bit (one
+validation and one test result of the recorded ones, same seeds); it is a source for transfer
+(`train --source`) and for `collect`; `render --policy` plays it into a valid GIF; a bad
+--policy is refused naming it.
+
+    shipped_model_e2e.py SLOWFEAT MODEL_DIR WORKDIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zlib
+
+SLOWFEAT, MODEL, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+
+
+def check(cond, msg):
+    if not cond:
+        sys.exit("FAIL: " + msg)
+
+
+def run(args):
+    r = subprocess.run([SLOWFEAT] + args, capture_output=True, text=True)
+    return r
+
+
+shutil.rmtree(WORK, ignore_errors=True)
+os.makedirs(WORK)
+ev = json.load(open(os.path.join(MODEL, "evaluation.json")))
+best = ev["best_checkpoint"]
+check(os.path.exists(os.path.join(MODEL, best)), f"{MODEL} lacks its best checkpoint {best}")
+episode = ev["best_episode"]
+recorded = json.load(open(os.path.join(MODEL, "evaluation", f"episode-{episode:06d}.json")))["results"]
+
+# 1. Re-evaluate the best checkpoint with one validation and one test result: the first
+#    recorded result of each (the same seeds) must come out identical.
+copy = os.path.join(WORK, "model")
+shutil.copytree(MODEL, copy)
+r = run(["evaluate", copy, "--validation-results", "1", "--test-results", "1", "--no-plot"])
+check(r.returncode == 0, "evaluate failed: " + r.stderr[-2000:])
+again = json.load(open(os.path.join(copy, "evaluation", f"episode-{episode:06d}.json")))["results"]
+for split in ("validation", "test"):
+    check(again[split][0] == recorded[split][0],
+          f"{split} result 0 differs from the recorded one:\n{again[split][0]}\n{recorded[split][0]}")
+
+# 2. A source for transfer and for collect: the run pins the model by its CRC.
+crc = zlib.crc32(open(os.path.join(MODEL, best), "rb").read())
+t = os.path.join(WORK, "transfer")
+r = run(["train", "--task", "secondary", "--configs", "4", "--episodes", "1", "--transfer", "full", "--source", MODEL,
+         "--set", "dqn.replay_capacity=300", "--set", "dqn.learning_starts=100", "--out", t])
+check(r.returncode == 0, "train --source MODEL failed: " + r.stderr[-2000:])
+inputs = json.load(open(os.path.join(t, "run.json")))["transfer_inputs"]
+check(inputs["source_crc"] == crc and inputs["k"] == 512, f"transfer inputs: {inputs}")
+c = os.path.join(WORK, "collect")
+r = run(["collect", MODEL, "--episodes", "2", "--out", c])
+check(r.returncode == 0, "collect MODEL failed: " + r.stderr[-2000:])
+check(json.load(open(os.path.join(c, "run.json")))["config"]["source_crc"] == crc, "collect did not pin the model's CRC")
+
+# 3. render --policy MODEL writes a GIF of the episode.
+out = os.path.join(WORK, "render")
+r = run(["render", "--policy", MODEL, "--configs", os.path.join(MODEL, "configs", "test.json"), "--index", "1",
+         "--steps", "30", "--out", out])
+check(r.returncode == 0 and "best checkpoint" in r.stdout, "render --policy MODEL failed: " + r.stdout + r.stderr)
+gif = open(os.path.join(out, "episode.gif"), "rb").read()
+check(gif[:6] == b"GIF89a" and gif.count(b"\x21\xf9\x04") >= 30 and gif.endswith(b"\x3b"),
+      f"episode.gif is not an animation of 31 frames ({gif.count(b'!' + bytes([0xf9, 4]))} graphic control blocks)")
+r = run(["render", "--policy", os.path.join(WORK, "no-such-model"), "--out", os.path.join(WORK, "r2")])
+check(r.returncode == 2 and "no-such-model" in r.stderr and not os.path.exists(os.path.join(WORK, "r2")),
+      "a missing --policy was not refused naming it: " + r.stderr)
+print("shipped model: ok")
