@@ -79,6 +79,7 @@ add_library(host_experiment STATIC
   src/experiment/episode_player.cpp
   src/experiment/protocol.cpp
   src/experiment/trainer.cpp
+  src/experiment/training_episodes.cpp
   src/experiment/numeric_faults.cpp
   src/experiment/source_features.cpp
   src/experiment/transfer.cpp

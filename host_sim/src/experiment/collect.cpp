@@ -9,6 +9,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/seeds.h"
+#include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
@@ -89,7 +90,9 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   const uint32_t batch = std::max(1u, std::min(s.batch, s.episodes));
   QNetworkPolicy policy(m.shape, std::move(m.params), batch);
 
-  std::vector<EpisodeRows> episodes(s.episodes);
+  // The source's own kind of episodes: fresh configurations of its task, as in training.
+  const TrainingEpisodes episodes(task, s.seed, nullptr);
+  std::vector<EpisodeRows> rows_of(s.episodes);
   struct Slot {
     std::unique_ptr<sim::Env> env;
     Pcg32 explore;
@@ -107,9 +110,8 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
     for (Slot& slot : slots) {
       if (!slot.done || next >= s.episodes) continue;
       if (!slot.env) slot.env = std::make_unique<sim::Env>();
-      Pcg32 rng = derive_generator(s.seed, Purpose::kEpisodeConfig, next);
-      const sim::Config c = sim::sample_config(task, next % 2 == 0, rng);
-      slot.env->reset(c, derive_seed(s.seed, Purpose::kEpisodeEnv, next));
+      const TrainingEpisode ep = episodes.at(next);
+      slot.env->reset(ep.config, ep.env_seed);
       slot.explore = derive_generator(s.seed, Purpose::kEvalEpisode, next);
       slot.episode = next++;
       slot.done = false;
@@ -126,7 +128,7 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
     policy.act(n, frames.data(), infos.data(), own.data(), actions.data());
     for (uint32_t i = 0; i < n; ++i) {
       Slot& slot = slots[live[i]];
-      EpisodeRows& rows = episodes[slot.episode];
+      EpisodeRows& rows = rows_of[slot.episode];
       const sim::Info& info = *infos[i];
       uint32_t a = actions[i];
       if (slot.explore.uniform() < s.epsilon) a = slot.explore.below(sim::kNumActions);
@@ -162,7 +164,7 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   std::vector<int32_t> episode_of, step_of;
   std::vector<uint8_t> reached_of;
   for (uint32_t e = 0; e < s.episodes; ++e) {
-    EpisodeRows& r = episodes[e];
+    EpisodeRows& r = rows_of[e];
     lengths.push_back(static_cast<int64_t>(r.size()));
     reached_of.push_back(r.reached ? 1 : 0);
     for (size_t t = 0; t < r.size(); ++t) episode_of.push_back(static_cast<int32_t>(e)), step_of.push_back(static_cast<int32_t>(t));

@@ -11,13 +11,7 @@ void RandomPolicy::act(uint32_t n, const uint8_t* const*, const sim::Info* const
 }
 
 uint32_t ScriptedPolicy::toward(sim::Vec2 from, sim::Vec2 to) {
-  const sim::Vec2 d = to - from;
-  if (d.x == 0.0 && d.y == 0.0) return sim::kNoOpAction;
-  // Direction k * 45 degrees closest to the line: round the angle to the nearest octant.
-  constexpr double kOctant = 0.78539816339744830962;
-  const double angle = std::atan2(d.y, d.x);
-  const long k = std::lround(angle / kOctant);
-  return static_cast<uint32_t>(((k % 8) + 8) % 8);
+  return static_cast<uint32_t>(sim::toward_goal_action(from, to));
 }
 
 void ScriptedPolicy::act(uint32_t n, const uint8_t* const*, const sim::Info* const* infos, Pcg32*,

@@ -19,6 +19,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/numeric_faults.h"
 #include "slowfeat/experiment/seeds.h"
+#include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
@@ -38,49 +39,6 @@ const char* const kEpisodeLogHeader =
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-bool same_layout(const sim::Config& a, const sim::Config& b) {
-  return a.tip_start == b.tip_start && a.goal == b.goal && a.obstacle_position == b.obstacle_position &&
-         a.obstacle_angle == b.obstacle_angle;
-}
-
-// The configuration of episode e (0-based) and its index in the training set (-1: fresh).
-struct EpisodeSetup {
-  sim::Config config;
-  int64_t index;
-  uint64_t env_seed;
-};
-
-class EpisodeSource {
- public:
-  EpisodeSource(const TrainConfig& c, const sim::ConfigSets& sets) : c_(c), sets_(sets), task_(c.task_enum()) {}
-
-  EpisodeSetup at(uint32_t e) const {
-    EpisodeSetup s;
-    s.env_seed = derive_seed(c_.seed, Purpose::kEpisodeEnv, e);
-    Pcg32 rng = derive_generator(c_.seed, Purpose::kEpisodeConfig, e);
-    if (!sets_.train.empty()) {
-      s.index = rng.below(static_cast<uint32_t>(sets_.train.size()));
-      s.config = sets_.train[static_cast<size_t>(s.index)];
-      return s;
-    }
-    // Fresh: alternately blocked and free at the start (half and half, as the sets), never
-    // a layout of the validation or test set.
-    s.index = -1;
-    for (;;) {
-      s.config = sim::sample_config(task_, e % 2 == 0, rng);
-      bool seen = false;
-      for (const auto* set : {&sets_.validation, &sets_.test})
-        for (const sim::Config& v : *set) seen = seen || same_layout(v, s.config);
-      if (!seen) return s;
-    }
-  }
-
- private:
-  const TrainConfig& c_;
-  const sim::ConfigSets& sets_;
-  sim::Task task_;
-};
 
 // Rewrites episodes.csv keeping its header and the rows of the first `episodes` episodes.
 void truncate_log(const std::string& path, uint32_t episodes) {
@@ -160,7 +118,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     sim::save_configs(dir.file("configs/train.json"), task, sets.train);
   if (!dir.exists("configs/validation.json")) sim::save_configs(dir.file("configs/validation.json"), task, sets.validation);
   if (!dir.exists("configs/test.json")) sim::save_configs(dir.file("configs/test.json"), task, sets.test);
-  const EpisodeSource source(config, sets);
+  const TrainingEpisodes source(task, config.seed, &sets);
 
   // The learner: every byte from one arena.
   enable_flush_to_zero();
@@ -281,7 +239,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
       out.interrupted = true;
       break;
     }
-    const EpisodeSetup setup = source.at(episode);
+    const TrainingEpisode setup = source.at(episode);
     const sim::ResetResult start = env.reset(setup.config, setup.env_seed);
     const float* extra = features_of(start.obs, extra_now);
     if (k)

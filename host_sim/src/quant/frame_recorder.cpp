@@ -10,22 +10,6 @@
 namespace sf {
 namespace host {
 
-namespace {
-
-// The move that brings the tip closest to the goal (no-op when every move is worse). Moves are
-// judged before contact: a blocked move still counts as the goal-seeking one.
-int closest_to_goal(const sim::Info& info) {
-  int best = sim::kNoOpAction;
-  double best_d = sim::distance(info.goal, info.tip);
-  for (int a = 0; a < sim::kNoOpAction; ++a) {
-    const sim::Vec2 next = info.tip + sim::kStepLength * sim::action_direction(a);
-    const double d = sim::distance(info.goal, next);
-    if (d < best_d) best_d = d, best = a;
-  }
-  return best;
-}
-
-}  // namespace
 
 RecordedFrames record_frames(const RecordOptions& o) {
   if (o.tasks.empty() || o.frames_per_task == 0) throw std::runtime_error("record: no tasks or no frames asked for");
@@ -57,7 +41,7 @@ RecordedFrames record_frames(const RecordOptions& o) {
       keep(start.obs, -1, 0.0, false, false);
       for (int s = 0; s < o.max_episode_steps && !env.done() && kept < o.frames_per_task; ++s) {
         const int a = policy_rng.uniform_double() < o.random_fraction ? static_cast<int>(policy_rng.below(sim::kNumActions))
-                                                                       : closest_to_goal(env.info());
+                                                                       : sim::toward_goal_action(env.info().tip, env.info().goal);
         const sim::StepResult step = env.step(a);
         keep(step.obs, a, step.reward, step.terminated, step.truncated);
       }

@@ -26,6 +26,15 @@ Vec2 action_direction(int action) {
   return kDirections[action];
 }
 
+int toward_goal_action(Vec2 tip, Vec2 goal) {
+  const Vec2 d = goal - tip;
+  if (d.x == 0.0 && d.y == 0.0) return kNoOpAction;
+  // Direction k * 45 degrees closest to the line: round the angle to the nearest octant.
+  constexpr double kOctant = 0.78539816339744830962;
+  const long k = std::lround(std::atan2(d.y, d.x) / kOctant);
+  return static_cast<int>(((k % 8) + 8) % 8);
+}
+
 double reward(Task task, const RewardDistances& before, const RewardDistances& after) {
   if (after.tip_goal < kGoalReachedDistance) return kRewardGoal;
   const double delta_goal = before.tip_goal - after.tip_goal;  // > 0: moved towards the goal

@@ -5,6 +5,12 @@
 // double DQN and n-step returns optional. All memory comes from one Arena at init
 // (arena_bytes() says exactly how much); act/observe/train never allocate.
 //
+// Which defaults govern: DqnConfig{} is SPEC section 3, for a library user who builds a
+// learner by hand. The `slowfeat` program and its profiles start from
+// experiment::TrainConfig::default_dqn() instead (host_sim/src/experiment/train_config.cpp),
+// which changes what the learning study chose (docs/learning.md); run.json records every value
+// a run used.
+//
 // The loop a caller writes (the agent never touches the environment):
 //
 //   agent.begin_episode(frame, extra);                 // first observation of an episode

@@ -37,6 +37,10 @@ double penalty_radius(Task task);
 
 // Unit move of action a (0..7), table frame.
 Vec2 action_direction(int action);
+// The move (of the 8 directions) closest in angle to the straight line from `tip` to `goal`,
+// the no-op when they coincide: the scripted reference policy's move, and the one every
+// "step toward the goal" in the project takes (ties between two octants round away from 0).
+int toward_goal_action(Vec2 tip, Vec2 goal);
 
 // Distances at one time step, the inputs of the reward.
 struct RewardDistances {
