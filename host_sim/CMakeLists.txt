@@ -34,6 +34,7 @@ add_library(host_sim STATIC
   src/sim/task.cpp
   src/sim/geometry.cpp
   src/sim/config.cpp
+  src/sim/config_json.cpp
   src/sim/config_sampler.cpp
   src/sim/tip_motion.cpp
   src/sim/world.cpp
@@ -42,6 +43,7 @@ add_library(host_sim STATIC
   src/io/png.cpp
   src/io/gif.cpp
   src/io/episode_writer.cpp
+  src/io/config_files.cpp
 )
 target_include_directories(host_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohmann_json::nlohmann_json

@@ -14,6 +14,7 @@
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/train_config.h"
 #include "slowfeat/experiment/transfer.h"
+#include "slowfeat/host/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/sim/config_sampler.h"
@@ -77,7 +78,7 @@ void evaluate_reference(const EvaluateOptions& o) {
   if (!o.configs.empty()) {
     // A given set: test results on it only.
     sim::Task file_task;
-    sets.test = sim::load_configs(o.configs, &file_task);
+    sets.test = host::load_configs(o.configs, &file_task);
     if (file_task != task)
       throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) + " configurations, --task is " +
                        o.task);

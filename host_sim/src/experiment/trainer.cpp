@@ -21,6 +21,7 @@
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
+#include "slowfeat/host/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/host/thread_pool.h"
@@ -115,9 +116,9 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
                                                        config.evaluation.test_configs);
   host::make_directories(dir.file("configs"));
   if (!sets.train.empty() && !dir.exists("configs/train.json"))
-    sim::save_configs(dir.file("configs/train.json"), task, sets.train);
-  if (!dir.exists("configs/validation.json")) sim::save_configs(dir.file("configs/validation.json"), task, sets.validation);
-  if (!dir.exists("configs/test.json")) sim::save_configs(dir.file("configs/test.json"), task, sets.test);
+    host::save_configs(dir.file("configs/train.json"), task, sets.train);
+  if (!dir.exists("configs/validation.json")) host::save_configs(dir.file("configs/validation.json"), task, sets.validation);
+  if (!dir.exists("configs/test.json")) host::save_configs(dir.file("configs/test.json"), task, sets.test);
   const TrainingEpisodes source(task, config.seed, &sets);
 
   // The learner: every byte from one arena.

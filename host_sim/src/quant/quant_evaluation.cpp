@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "slowfeat/experiment/run_dir.h"
+#include "slowfeat/host/config_files.h"
 #include "slowfeat/sim/config.h"
 
 namespace sf {
@@ -99,7 +100,7 @@ Int8RunEvaluation evaluate_int8_on_run(const std::string& run_dir, const std::st
   check_quantisation_of(q.policy(), model_path, flt);
 
   sim::Task task;
-  const std::vector<sim::Config> test = sim::load_configs(dir.file("configs/test.json"), &task);
+  const std::vector<sim::Config> test = host::load_configs(dir.file("configs/test.json"), &task);
   Int8BatchPolicy policy(q.policy());
   out.int8 = experiment::evaluate_policy(policy, {}, test, out.settings, progress, "int8 " + out.checkpoint);
   out.int8.episode = out.episode;

@@ -58,9 +58,7 @@ std::string configs_to_json(Task task, const std::vector<Config>& configs);
 Config config_from_json(const std::string& text, const std::string& what);
 std::vector<Config> configs_from_json(const std::string& text, const std::string& what, Task* task);
 
-// File forms (atomic write; errors name the path).
-void save_configs(const std::string& path, Task task, const std::vector<Config>& configs);
-std::vector<Config> load_configs(const std::string& path, Task* task);
+// File forms: slowfeat/host/config_files.h.
 
 }  // namespace sim
 }  // namespace sf
