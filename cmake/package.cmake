@@ -43,12 +43,18 @@ foreach(t IN LISTS slowfeat_package_targets)
   add_library(slowfeat::${name} ALIAS ${t})
 endforeach()
 
+# The target this build's code runs on, recorded for the consumer check.
+include(${CMAKE_CURRENT_LIST_DIR}/slowfeatTarget.cmake)
+slowfeat_describe_target(slowfeat_TARGET COMPILER "${CMAKE_CXX_COMPILER}" FLAGS "${CMAKE_CXX_FLAGS}")
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/slowfeatConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/package/slowfeatConfig.cmake
                               INSTALL_DESTINATION ${SLOWFEAT_PACKAGE_DIR})
-# 0.x: a minor version may change the interface.
+# 0.x: a minor version may change the interface. ARCH_INDEPENDENT: the config checks the
+# target itself (above); the version file's pointer-size check would reject a 32-bit consumer
+# with "(32bit)" before that check could say why.
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/package/slowfeatConfigVersion.cmake
-                                 COMPATIBILITY SameMinorVersion)
+                                 COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/package/slowfeatConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/package/slowfeatConfigVersion.cmake
+              ${CMAKE_CURRENT_LIST_DIR}/slowfeatTarget.cmake
         DESTINATION ${SLOWFEAT_PACKAGE_DIR})

@@ -8,11 +8,12 @@
 extern "C" {
 
 // Weak: a board's own definition replaces it.
-__attribute__((weak)) void sf_heap_trap(const char* /*what*/) { __builtin_trap(); }
+__attribute__((weak)) void sf_heap_trap(const char* /*what*/, const void* /*caller*/) { __builtin_trap(); }
 
-void* __wrap_malloc(size_t) { sf_heap_trap("malloc"); }
-void* __wrap_calloc(size_t, size_t) { sf_heap_trap("calloc"); }
-void* __wrap_realloc(void*, size_t) { sf_heap_trap("realloc"); }
-void* __wrap__malloc_r(void*, size_t) { sf_heap_trap("_malloc_r"); }
+// Each wrapper passes its own return address: the instruction after the call that allocated.
+void* __wrap_malloc(size_t) { sf_heap_trap("malloc", __builtin_return_address(0)); }
+void* __wrap_calloc(size_t, size_t) { sf_heap_trap("calloc", __builtin_return_address(0)); }
+void* __wrap_realloc(void*, size_t) { sf_heap_trap("realloc", __builtin_return_address(0)); }
+void* __wrap__malloc_r(void*, size_t) { sf_heap_trap("_malloc_r", __builtin_return_address(0)); }
 
 }

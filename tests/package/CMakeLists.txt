@@ -40,7 +40,23 @@ if(CMAKE_CROSSCOMPILING)
   set_tests_properties(package.consumer_cortex_m7.no_allocator_linked package.consumer_cortex_m7.heap_use_traps
                        PROPERTIES FIXTURES_REQUIRED slowfeat_consumer)
   set_tests_properties(package.consumer_cortex_m7.heap_use_traps PROPERTIES
-                       PASS_REGULAR_EXPRESSION "FATAL: heap use on the controller \\(malloc\\).*exit status 99, as expected")
+                       PASS_REGULAR_EXPRESSION "FATAL: heap use on the controller: malloc called from 0x[0-9a-f]+.*addr2line.*exit status 99, as expected")
+endif()
+
+if(CMAKE_CROSSCOMPILING)
+  # The package checks the consumer's target by its instructions, not by names: a Cortex-M7
+  # toolchain that calls its processor "cortex-m7" is accepted; a Cortex-M4 hard-float one
+  # is refused, naming the double-precision instructions it lacks.
+  foreach(case cortex_m7_named cortex_m4_hard_float)
+    add_test(NAME package.target_check.${case}
+             COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cortex_m7 -B ${CMAKE_CURRENT_BINARY_DIR}/target_${case}
+                     -G ${CMAKE_GENERATOR} -DCMAKE_TOOLCHAIN_FILE=${CMAKE_CURRENT_SOURCE_DIR}/toolchains/${case}.cmake
+                     -DCMAKE_FIND_ROOT_PATH=${package_prefix})
+    set_tests_properties(package.target_check.${case} PROPERTIES FIXTURES_REQUIRED slowfeat_package)
+  endforeach()
+  set_tests_properties(package.target_check.cortex_m7_named PROPERTIES PASS_REGULAR_EXPRESSION "Build files have been written")
+  set_tests_properties(package.target_check.cortex_m4_hard_float PROPERTIES
+                       PASS_REGULAR_EXPRESSION "uses double-precision floating-point instructions \\(__ARM_FP 14\\) that the project's target lacks \\(__ARM_FP 4")
 endif()
 
 if(TARGET slowfeat_python)

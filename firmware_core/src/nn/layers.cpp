@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 
+#include "fixed_order_sum.h"
 #if defined(__AVX512F__)
 #include "tile_kernels.h"
 #endif
@@ -306,17 +307,9 @@ void conv2d_f32_forward(const Conv2dDims& d, const float* in, const float* w, co
 
 namespace {
 
-// Adds the squares of x[0, n) to *sq (nullptr: nothing), 16 partial sums in a fixed order.
+// Adds the squares of x[0, n) to *sq (nullptr: nothing), in the train step's fixed order.
 void add_squares(const float* x, size_t n, double* sq) {
-  if (sq == nullptr) return;
-  float acc[16] = {};
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16)
-    for (int j = 0; j < 16; ++j) acc[j] += x[i + j] * x[i + j];
-  double total = 0.0;
-  for (; i < n; ++i) total += static_cast<double>(x[i]) * x[i];
-  for (float a : acc) total += a;
-  *sq += total;
+  if (sq != nullptr) *sq += detail::fixed_order_sum_squares(x, n);
 }
 
 }  // namespace

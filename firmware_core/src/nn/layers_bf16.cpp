@@ -13,6 +13,7 @@
 #pragma GCC target("avx512f,avx512bw,avx512vl,avx512dq,avx512bf16,fma")
 #define SF_NN_TILES_BF16 1
 #include "bf16_lanes.h"
+#include "fixed_order_sum.h"
 #include "tile_kernels.h"
 
 namespace sf {
@@ -72,19 +73,10 @@ void gemm_bf16_dot(uint32_t rows, uint32_t cols, uint32_t words, const uint32_t*
 
 namespace {
 
+// The fp32 path's fixed order (fixed_order_sum.h): a gradient's norm does not depend on the
+// precision of the products that made it.
 void add_squares(const float* x, size_t n, double* sq) {
-  if (sq == nullptr) return;
-  __m512 acc = _mm512_setzero_ps();
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
-    const __m512 v = _mm512_loadu_ps(x + i);
-    acc = _mm512_fmadd_ps(v, v, acc);
-  }
-  if (i < n) {
-    const __m512 v = _mm512_maskz_loadu_ps(mask_of(static_cast<uint32_t>(n - i)), x + i);
-    acc = _mm512_fmadd_ps(v, v, acc);
-  }
-  *sq += static_cast<double>(_mm512_reduce_add_ps(acc));
+  if (sq != nullptr) *sq += detail::fixed_order_sum_squares(x, n);
 }
 
 // db[o] (+)= sum of row o of dout (rows of m floats, stride m).

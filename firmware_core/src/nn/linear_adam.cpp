@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "fixed_order_sum.h"
+
 #if defined(__AVX512F__)
 #include <immintrin.h>
 
@@ -42,14 +44,7 @@ double dot(const float* a, const float* b, uint32_t n) {
   }
   return static_cast<double>(_mm512_reduce_add_ps(_mm512_add_ps(_mm512_add_ps(acc[0], acc[1]), _mm512_add_ps(acc[2], acc[3]))));
 #else
-  float acc[16] = {};
-  uint32_t i = 0;
-  for (; i + 16 <= n; i += 16)
-    for (int j = 0; j < 16; ++j) acc[j] += a[i + j] * b[i + j];
-  double total = 0.0;
-  for (; i < n; ++i) total += static_cast<double>(a[i]) * b[i];
-  for (float x : acc) total += x;
-  return total;
+  return detail::fixed_order_dot(a, b, n);
 #endif
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "fixed_order_sum.h"
+
 #if defined(__AVX512F__)
 #include "adam_avx512.h"
 #endif
@@ -72,17 +74,20 @@ void adam_f32_step_and_clear(const AdamConfig& c, uint64_t t, float grad_scale, 
   adam_impl(AdamCoefficients::at(c, t), grad_scale, params, grads, grads, m, v, n);
 }
 
-float grad_norm_f32(const float* g, size_t n) {
-  if (g == nullptr && n != 0) return std::numeric_limits<float>::quiet_NaN();
-  // 16 independent partial sums: vectorisable without reassociation, and in a fixed order.
+double detail::fixed_order_dot(const float* a, const float* b, size_t n) {
   float acc[16] = {};
   size_t i = 0;
   for (; i + 16 <= n; i += 16)
-    for (int j = 0; j < 16; ++j) acc[j] += g[i + j] * g[i + j];
+    for (int j = 0; j < 16; ++j) acc[j] += a[i + j] * b[i + j];
   double total = 0.0;
-  for (; i < n; ++i) total += static_cast<double>(g[i]) * g[i];
-  for (float a : acc) total += a;
-  return static_cast<float>(std::sqrt(total));
+  for (; i < n; ++i) total += static_cast<double>(a[i]) * b[i];
+  for (float x : acc) total += x;
+  return total;
+}
+
+float grad_norm_f32(const float* g, size_t n) {
+  if (g == nullptr && n != 0) return std::numeric_limits<float>::quiet_NaN();
+  return static_cast<float>(std::sqrt(detail::fixed_order_sum_squares(g, n)));
 }
 
 float clip_scale(float norm, float max_norm) {

@@ -114,19 +114,7 @@ Status conv2d_s8_with(KernelPath path, const ConvS8Dims& d, const S8Params& p, c
   SF_RETURN_IF_ERROR(check_params(p));
   SF_RETURN_IF_ERROR(check_per_channel(q, d.out_c));
   SF_RETURN_IF_ERROR(check_bias(bias, d.out_c));
-  switch (path) {
-    case KernelPath::kPortable:
-      detail::conv2d_s8_portable(d, p, q, input, weights, bias, output, scratch, order);
-      break;
-    case KernelPath::kArmDsp:
-#if defined(__ARM_FEATURE_DSP)
-      detail::conv2d_s8_arm_dsp(d, p, q, input, weights, bias, output, scratch, order);
-#endif
-      break;
-    case KernelPath::kAvx512Vnni:
-      detail::conv2d_s8_avx512(d, p, q, input, weights, bias, output, scratch, order);
-      break;
-  }
+  detail::run_conv2d_s8(path, d, p, q, input, weights, bias, output, scratch, order);
   return Status::ok();
 }
 
@@ -136,27 +124,41 @@ Status conv2d_s8(const ConvS8Dims& d, const S8Params& p, const PerChannel& q, co
   return conv2d_s8_with(best_kernel_path(), d, p, q, input, weights, bias, output, scratch, scratch_bytes, order);
 }
 
-namespace {
-
-Status fc_dispatch(KernelPath path, const FcS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
-                   const int8_t* weights, const int32_t* bias, int8_t* output, int32_t* acc, void* scratch) {
+void detail::run_conv2d_s8(KernelPath path, const ConvS8Dims& d, const S8Params& p, const PerChannel& q,
+                           const int8_t* input, const int8_t* weights, const int32_t* bias, int8_t* output,
+                           void* scratch, RowOrder order) {
   switch (path) {
-    case KernelPath::kPortable:
-      detail::fully_connected_s8_portable(d, p, q, input, weights, bias, output, acc, scratch);
-      break;
-    case KernelPath::kArmDsp:
 #if defined(__ARM_FEATURE_DSP)
-      detail::fully_connected_s8_arm_dsp(d, p, q, input, weights, bias, output, acc, scratch);
+    case KernelPath::kArmDsp:
+      conv2d_s8_arm_dsp(d, p, q, input, weights, bias, output, scratch, order);
+      return;
 #endif
-      break;
     case KernelPath::kAvx512Vnni:
-      detail::fully_connected_s8_avx512(d, p, q, input, weights, bias, output, acc, scratch);
-      break;
+      conv2d_s8_avx512(d, p, q, input, weights, bias, output, scratch, order);
+      return;
+    default:
+      conv2d_s8_portable(d, p, q, input, weights, bias, output, scratch, order);
+      return;
   }
-  return Status::ok();
 }
 
-}  // namespace
+void detail::run_fully_connected_s8(KernelPath path, const FcS8Dims& d, const S8Params& p, const PerChannel& q,
+                                    const int8_t* input, const int8_t* weights, const int32_t* bias, int8_t* output,
+                                    int32_t* acc_out, void* scratch) {
+  switch (path) {
+#if defined(__ARM_FEATURE_DSP)
+    case KernelPath::kArmDsp:
+      fully_connected_s8_arm_dsp(d, p, q, input, weights, bias, output, acc_out, scratch);
+      return;
+#endif
+    case KernelPath::kAvx512Vnni:
+      fully_connected_s8_avx512(d, p, q, input, weights, bias, output, acc_out, scratch);
+      return;
+    default:
+      fully_connected_s8_portable(d, p, q, input, weights, bias, output, acc_out, scratch);
+      return;
+  }
+}
 
 Status fully_connected_s8_with(KernelPath path, const FcS8Dims& d, const S8Params& p, const PerChannel& q,
                                const int8_t* input, const int8_t* weights, const int32_t* bias, int8_t* output,
@@ -165,7 +167,8 @@ Status fully_connected_s8_with(KernelPath path, const FcS8Dims& d, const S8Param
   SF_RETURN_IF_ERROR(check_params(p));
   SF_RETURN_IF_ERROR(check_per_channel(q, d.out));
   SF_RETURN_IF_ERROR(check_bias(bias, d.out));
-  return fc_dispatch(path, d, p, q, input, weights, bias, output, nullptr, scratch);
+  detail::run_fully_connected_s8(path, d, p, q, input, weights, bias, output, nullptr, scratch);
+  return Status::ok();
 }
 
 Status fully_connected_s8(const FcS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
@@ -182,7 +185,8 @@ Status fully_connected_s8_s32_with(KernelPath path, const FcS8Dims& d, int32_t i
   p.input_zero_point = input_zero_point;
   SF_RETURN_IF_ERROR(check_params(p));
   SF_RETURN_IF_ERROR(check_bias(bias, d.out));
-  return fc_dispatch(path, d, p, PerChannel{}, input, weights, bias, nullptr, acc, scratch);
+  detail::run_fully_connected_s8(path, d, p, PerChannel{}, input, weights, bias, nullptr, acc, scratch);
+  return Status::ok();
 }
 
 Status fully_connected_s8_s32(const FcS8Dims& d, int32_t input_zero_point, const int8_t* input, const int8_t* weights,

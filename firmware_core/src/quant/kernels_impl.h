@@ -35,6 +35,15 @@ void fully_connected_s8_arm_dsp(const FcS8Dims& d, const S8Params& p, const PerC
                                 void* scratch);
 #endif
 
+// The one dispatch from a kernel path to its implementation (kernels.cpp), for the public
+// entry points and the policy runner alike. Callers have checked the path is available
+// (kernel_path_available); a path that is not compiled in runs the portable kernels.
+void run_conv2d_s8(KernelPath path, const ConvS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
+                   const int8_t* weights, const int32_t* bias, int8_t* output, void* scratch, RowOrder order);
+void run_fully_connected_s8(KernelPath path, const FcS8Dims& d, const S8Params& p, const PerChannel& q,
+                            const int8_t* input, const int8_t* weights, const int32_t* bias, int8_t* output,
+                            int32_t* acc_out, void* scratch);
+
 // Defined in kernels_avx512.cpp; true when that file was compiled with AVX-512 VNNI.
 bool avx512_vnni_compiled();
 void conv2d_s8_avx512(const ConvS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,

@@ -15,35 +15,11 @@ const char* const kSourceSteps[4] = {"source.conv1", "source.conv2", "source.con
 PerChannel per_channel(const QuantLayer& l) { return PerChannel{l.multiplier, l.shift}; }
 
 void conv(KernelPath path, const QuantLayer& l, const int8_t* in, int8_t* out, void* scratch, RowOrder order) {
-  switch (path) {
-#if defined(__ARM_FEATURE_DSP)
-    case KernelPath::kArmDsp:
-      detail::conv2d_s8_arm_dsp(l.conv, l.params, per_channel(l), in, l.weights, l.bias, out, scratch, order);
-      return;
-#endif
-    case KernelPath::kAvx512Vnni:
-      detail::conv2d_s8_avx512(l.conv, l.params, per_channel(l), in, l.weights, l.bias, out, scratch, order);
-      return;
-    default:
-      detail::conv2d_s8_portable(l.conv, l.params, per_channel(l), in, l.weights, l.bias, out, scratch, order);
-      return;
-  }
+  detail::run_conv2d_s8(path, l.conv, l.params, per_channel(l), in, l.weights, l.bias, out, scratch, order);
 }
 
 void fc(KernelPath path, const QuantLayer& l, const int8_t* in, int8_t* out, int32_t* acc, void* scratch) {
-  switch (path) {
-#if defined(__ARM_FEATURE_DSP)
-    case KernelPath::kArmDsp:
-      detail::fully_connected_s8_arm_dsp(l.fc, l.params, per_channel(l), in, l.weights, l.bias, out, acc, scratch);
-      return;
-#endif
-    case KernelPath::kAvx512Vnni:
-      detail::fully_connected_s8_avx512(l.fc, l.params, per_channel(l), in, l.weights, l.bias, out, acc, scratch);
-      return;
-    default:
-      detail::fully_connected_s8_portable(l.fc, l.params, per_channel(l), in, l.weights, l.bias, out, acc, scratch);
-      return;
-  }
+  detail::run_fully_connected_s8(path, l.fc, l.params, per_channel(l), in, l.weights, l.bias, out, acc, scratch);
 }
 
 // uint8 pixels -> int8 (p - 128), a word at a time.

@@ -122,11 +122,20 @@ extern "C" void Reset_Handler() {
 // Heap policy: images link the heap trap (slowfeat/core/heap_trap.h), which sends every
 // allocation here; _sbrk refuses memory for anything that slips past the wrapped entry points.
 extern "C" {
-void sf_heap_trap(const char* what) {
-  sf::board::semihost_write("FATAL: heap use on the controller (");
+void sf_heap_trap(const char* what, const void* caller) {
+  // The caller's address in hex without printf (stdio would allocate, the thing trapped here).
+  char hex[11] = "0x00000000";
+  uintptr_t a = reinterpret_cast<uintptr_t>(caller);
+  for (int i = 9; i >= 2; --i, a >>= 4) hex[i] = "0123456789abcdef"[a & 0xF];
+  sf::board::semihost_write("FATAL: heap use on the controller: ");
   sf::board::semihost_write(what);
-  sf::board::semihost_write("); firmware_core must not allocate\n");
+  sf::board::semihost_write(" called from ");
+  sf::board::semihost_write(hex);
+  sf::board::semihost_write(". Something in this image allocated (firmware_core does not after init; newlib's printf"
+                            " family and operator new do): arm-none-eabi-addr2line -f -e IMAGE.elf ");
+  sf::board::semihost_write(hex);
+  sf::board::semihost_write(" names the caller\n");
   sf::board::semihost_exit(kHeapExitStatus);
 }
-void* _sbrk(ptrdiff_t) { sf_heap_trap("_sbrk"); }
+void* _sbrk(ptrdiff_t) { sf_heap_trap("_sbrk", __builtin_return_address(0)); }
 }

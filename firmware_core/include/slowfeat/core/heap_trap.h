@@ -6,9 +6,11 @@
 #pragma once
 
 extern "C" {
-// Called with the name of the allocator that was reached ("malloc", ...); must not return.
-// The default executes an undefined instruction (UsageFault, or HardFault when UsageFault is
-// disabled) on any Cortex-M. A board defines its own to report the event, e.g. the mps2-an500
-// startup ends the emulation with exit status 99.
-[[noreturn]] void sf_heap_trap(const char* what);
+// Called with the name of the allocator that was reached ("malloc", ...) and the return
+// address of that call (who allocated: the image's own code, newlib's stdio, operator new,
+// firmware_core; `arm-none-eabi-addr2line -f -e IMAGE.elf ADDRESS` names it; null when
+// unknown); must not return. The default executes an undefined instruction (UsageFault, or
+// HardFault when UsageFault is disabled) on any Cortex-M. A board defines its own to report
+// the event, e.g. the mps2-an500 startup prints both and ends the emulation with status 99.
+[[noreturn]] void sf_heap_trap(const char* what, const void* caller);
 }
