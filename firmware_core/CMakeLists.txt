@@ -18,6 +18,8 @@ add_library(firmware_core STATIC
   src/nn/gemm.cpp
   src/nn/layers.cpp
   src/nn/layers_bf16.cpp
+  src/nn/bf16.cpp
+  src/nn/gemm_bf16.cpp
   src/nn/linear_adam.cpp
   src/nn/optim.cpp
   src/nn/optim_bf16.cpp
@@ -56,12 +58,12 @@ if(NOT CMAKE_CROSSCOMPILING)
   # -Wno-maybe-uninitialized is GCC's only (clang, e.g. the host-fuzz preset, rejects it).
   set(slowfeat_avx_warnings "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>;-Wno-uninitialized")
   set(SLOWFEAT_NN_ARCH "native" CACHE STRING "-march= value for firmware_core/src/nn on the host (empty: none)")
-  # The bf16 kernels (layers_bf16.cpp, optim_bf16.cpp) get AVX512-BF16 from a target pragma whatever the
+  # The bf16 kernels (bf16.cpp, gemm_bf16.cpp, layers_bf16.cpp, optim_bf16.cpp) get AVX512-BF16 from a target pragma whatever the
   # -march, so that a portable binary still offers bf16 on hosts that have it (checked at run
   # time); GCC's AVX-512 headers need the warning flags there in any case.
   set(slowfeat_nn_sources src/nn/cnn.cpp src/nn/cnn_bf16.cpp src/nn/gemm.cpp src/nn/layers.cpp src/nn/layers_bf16.cpp
-                          src/nn/linear_adam.cpp src/nn/optim.cpp src/nn/optim_bf16.cpp)
-  set_source_files_properties(src/nn/layers_bf16.cpp src/nn/optim_bf16.cpp
+                          src/nn/bf16.cpp src/nn/gemm_bf16.cpp src/nn/linear_adam.cpp src/nn/optim.cpp src/nn/optim_bf16.cpp)
+  set_source_files_properties(src/nn/layers_bf16.cpp src/nn/bf16.cpp src/nn/gemm_bf16.cpp src/nn/optim_bf16.cpp
                               PROPERTIES COMPILE_OPTIONS "${slowfeat_avx_warnings}")
   if(SLOWFEAT_NN_ARCH)
     set_source_files_properties(${slowfeat_nn_sources}

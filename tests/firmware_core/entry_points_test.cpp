@@ -1408,6 +1408,8 @@ const CannotFail kPendingOtherBranches[] = {
     {"pending-source:slow_feature_learner.cpp", "branch int8"},
     {"pending-source:cnn_bf16.cpp", "branch bf16"},
     {"pending-source:layers_bf16.cpp", "branch bf16"},
+    {"pending-source:bf16.cpp", "branch bf16"},
+    {"pending-source:gemm_bf16.cpp", "branch bf16"},
     {"pending-source:optim_bf16.cpp", "branch bf16"},
     {"pending-source:precision.cpp", "branch bf16"},
     {"sf::nn::cnn_flatten", "branch bf16 (cnn.cpp)"},

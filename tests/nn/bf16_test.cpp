@@ -16,6 +16,9 @@
 #include "nn_test_util.h"
 #include "slowfeat/core/rng.h"
 #include "slowfeat/nn/bf16.h"
+#include "slowfeat/nn/gemm_bf16.h"
+#include "slowfeat/nn/layers_bf16.h"
+#include "slowfeat/nn/optim_bf16.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
 #include "slowfeat/nn/optim.h"
@@ -482,11 +485,13 @@ TEST_P(Bf16Golden, GradientsAreFaithfulToFloat32) {
   sf::test::loss_and_dq(s, n, ws32.q, batch.taken(), batch.y.data(), ws32.dq);
   sf::nn::cnn_backward(s, params.data(), n, ws32, g32.data());
   sf::nn::cnn_load_frames(s, batch.ptrs.data(), n, ws16.x0);
-  sf::nn::cnn_forward_bf16(s, params.data(), w, n, batch.features(), ws16, scratch, true);
+  const sf::nn::CnnProducts bf16{&w, &scratch, true};
+  ASSERT_TRUE(sf::nn::cnn_check_call(s, params.data(), n, batch.features(), ws16, true, g16.data(), bf16).is_ok());
+  sf::nn::cnn_forward(s, params.data(), n, batch.features(), ws16, bf16);
   const double q_err = sf::test::rel_err(ws16.q, ws32.q, static_cast<size_t>(n) * s.actions);
   sf::test::loss_and_dq(s, n, ws16.q, batch.taken(), batch.y.data(), ws16.dq);
   double sq = 0.0;
-  sf::nn::cnn_backward_bf16(s, params.data(), w, n, ws16, scratch, g16.data(), false, &sq);
+  sf::nn::cnn_backward(s, params.data(), n, ws16, g16.data(), false, &sq, true, bf16);
   std::printf("bf16 vs fp32, %s golden batch (%u frames): Q rel. error %.2e; gradient cosine", GetParam().name, n,
               q_err);
   double worst = 1.0;

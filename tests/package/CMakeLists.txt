@@ -56,7 +56,8 @@ if(CMAKE_CROSSCOMPILING)
   endforeach()
   set_tests_properties(package.target_check.cortex_m7_named PROPERTIES PASS_REGULAR_EXPRESSION "Build files have been written")
   set_tests_properties(package.target_check.cortex_m4_hard_float PROPERTIES
-                       PASS_REGULAR_EXPRESSION "uses double-precision floating-point instructions \\(__ARM_FP 14\\) that the project's target lacks \\(__ARM_FP 4")
+                       # (CMake wraps the message: the words may be split by line breaks.)
+                       PASS_REGULAR_EXPRESSION "uses[ \t\r\n]+double-precision[ \t\r\n]+floating-point[ \t\r\n]+instructions[ \t\r\n]+\\(__ARM_FP[ \t\r\n]+14\\)[ \t\r\n]+that[ \t\r\n]+the[ \t\r\n]+project's[ \t\r\n]+target[ \t\r\n]+lacks")
 endif()
 
 if(TARGET slowfeat_python)

@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "slowfeat/nn/cnn_bf16.h"
+#include "slowfeat/nn/layers.h"
+#include "slowfeat/nn/precision.h"
+
 #if defined(__AVX512VBMI__)
 #include <immintrin.h>
 #endif
@@ -48,7 +52,7 @@ Status check_cnn_shape(const CnnShape& s) {
 }
 
 Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const float* extra, const CnnWorkspace& ws,
-                      bool backward, const float* grads) {
+                      bool backward, const float* grads, const CnnProducts& products) {
   if (ws.x0 == nullptr || ws.capacity == 0) return Status(StatusCode::kInvalidArgument, "cnn: workspace not initialised");
   if (std::memcmp(&ws.shape, &s, sizeof(CnnShape)) != 0)
     return Status(StatusCode::kInvalidArgument, "cnn: workspace initialised for another shape");
@@ -59,6 +63,18 @@ Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const 
     return Status(StatusCode::kInvalidArgument, "cnn: null extra features for a shape with extra > 0");
   if (backward && !ws.learning) return Status(StatusCode::kInvalidArgument, "cnn: backward on an acting workspace");
   if (backward && grads == nullptr) return Status(StatusCode::kInvalidArgument, "cnn: null gradient block");
+  if (products.bf16 != nullptr) {
+    SF_RETURN_IF_ERROR(precision_supported(Precision::kBf16));
+    const CnnBf16Weights& w = *products.bf16;
+    if (w.fc1 == nullptr || w.conv[1] == nullptr || w.conv[2] == nullptr)
+      return Status(StatusCode::kInvalidArgument, "cnn: bf16 weights not initialised");
+    if (backward && (!w.backward || w.fc1_t == nullptr))
+      return Status(StatusCode::kInvalidArgument, "cnn: bf16 backward needs the weights' backward copy");
+    const CnnBf16Scratch* sc = products.scratch;
+    if (sc == nullptr || sc->words == nullptr) return Status(StatusCode::kInvalidArgument, "cnn: bf16 products without scratch");
+    if (sc->capacity < CnnBf16Scratch::words_needed(s, n, backward) || (backward && sc->dw == nullptr))
+      return Status(StatusCode::kOutOfMemory, "cnn: bf16 scratch too small for this batch");
+  }
   return Status::ok();
 }
 
@@ -183,27 +199,36 @@ void cnn_hidden_backward(const CnnShape& s, uint32_t n, const float* z, float* d
     relu_f32_backward(z + static_cast<size_t>(i) * ld, dz + static_cast<size_t>(i) * ld, s.hidden);
 }
 
-void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws) {
-  if (!cnn_check_call(s, params, n, extra, ws, false).is_ok()) return;
+void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws,
+                 const CnnProducts& p) {
+  if (!cnn_check_call(s, params, n, extra, ws, false, nullptr, p).is_ok()) return;
+  const CnnBf16Weights* w = p.bf16;
   const float* in = ws.x0;
   for (int l = 0; l < 3; ++l) {
     const Conv2dDims d = conv_dims(s, l, n);
-    conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), cnn_tensor(s, params, 2 * l + 1), ws.col[l], ws.block,
-                       ws.act[l], ws.gemm, true);
+    const float* bias = cnn_tensor(s, params, 2 * l + 1);
+    if (w && l > 0)  // conv1 stays float32 (CnnProducts)
+      conv2d_bf16_forward(d, in, w->conv[l], bias, ws.block, p.scratch->words, ws.act[l], true);
+    else
+      conv2d_f32_forward(d, in, cnn_tensor(s, params, 2 * l), bias, ws.col[l], ws.block, ws.act[l], ws.gemm, true);
     in = ws.act[l];
   }
   cnn_flatten(s, n, ws.act[2], ws.flat);
   const uint32_t ld = s.head_in();
-  linear_f32_forward(LinearDims{n, s.flat(), s.hidden, 0, ld}, ws.flat, cnn_tensor(s, params, 6),
-                     cnn_tensor(s, params, 7), ws.z, ws.gemm);
+  const LinearDims fc1{n, s.flat(), s.hidden, 0, ld};
+  if (w && !p.fc1_f32)
+    linear_bf16_forward(fc1, ws.flat, w->fc1, cnn_tensor(s, params, 7), ws.z, p.scratch->words);
+  else
+    linear_f32_forward(fc1, ws.flat, cnn_tensor(s, params, 6), cnn_tensor(s, params, 7), ws.z, ws.gemm);
   cnn_hidden_forward(s, n, extra, ws.z);
   linear_f32_forward(LinearDims{n, ld, s.actions, 0, 0}, ws.z, cnn_tensor(s, params, 8), cnn_tensor(s, params, 9),
                      ws.q, ws.gemm);
 }
 
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate, double* grad_sq, bool fc1_weight_grad) {
-  if (!cnn_check_call(s, params, n, nullptr, ws, true, grads).is_ok()) return;
+                  bool accumulate, double* grad_sq, bool fc1_weight_grad, const CnnProducts& p) {
+  if (!cnn_check_call(s, params, n, nullptr, ws, true, grads, p).is_ok()) return;
+  const CnnBf16Weights* w = p.bf16;
   const uint32_t ld = s.head_in();
   // Squared norms per layer, added in a fixed order (the padding between tensors is zero).
   double sq[5] = {};
@@ -213,7 +238,10 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
                       want ? &sq[4] : nullptr);
   cnn_hidden_backward(s, n, ws.z, ws.dz);
   const LinearDims fc1{n, s.flat(), s.hidden, 0, ld};
-  if (fc1_weight_grad)
+  if (w)
+    linear_bf16_backward(fc1, ws.flat, w->fc1_t, ws.dz, cnn_tensor(s, grads, 6), cnn_tensor(s, grads, 7), ws.dflat,
+                         p.scratch->words, accumulate, want ? &sq[3] : nullptr);
+  else if (fc1_weight_grad)
     linear_f32_backward(fc1, ws.flat, cnn_tensor(s, params, 6), ws.dz, cnn_tensor(s, grads, 6),
                         cnn_tensor(s, grads, 7), ws.dflat, ws.gemm, accumulate, want ? &sq[3] : nullptr);
   else
@@ -223,9 +251,16 @@ void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspa
   for (int l = 2; l >= 0; --l) {
     const Conv2dDims d = conv_dims(s, l, n);
     relu_f32_backward(ws.act[l], ws.dact[l], d.out_floats());
-    conv2d_f32_backward(d, l == 0 ? ws.x0 : ws.act[l - 1], ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l],
-                        cnn_tensor(s, grads, 2 * l), cnn_tensor(s, grads, 2 * l + 1), ws.block,
-                        l > 0 ? ws.dact[l - 1] : nullptr, ws.gemm, accumulate, want ? &sq[l] : nullptr);
+    const float* in = l == 0 ? ws.x0 : ws.act[l - 1];
+    float* const din = l > 0 ? ws.dact[l - 1] : nullptr;
+    float* const dw = cnn_tensor(s, grads, 2 * l);
+    float* const db = cnn_tensor(s, grads, 2 * l + 1);
+    if (w)  // every conv's gradient in bf16, conv1's too (only its forward stays float32)
+      conv2d_bf16_backward(d, in, w->conv_t[l], ws.dact[l], dw, db, ws.block, p.scratch->words, din, accumulate,
+                           want ? &sq[l] : nullptr, p.scratch->dw);
+    else
+      conv2d_f32_backward(d, in, ws.col[l], cnn_tensor(s, params, 2 * l), ws.dact[l], dw, db, ws.block, din, ws.gemm,
+                          accumulate, want ? &sq[l] : nullptr);
   }
   if (grad_sq) *grad_sq = sq[0] + sq[1] + sq[2] + sq[3] + sq[4];
 }

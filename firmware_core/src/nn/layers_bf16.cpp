@@ -1,10 +1,12 @@
-// bf16 packing, kernels and layers (slowfeat/nn/bf16.h). Compiled for AVX512-BF16 by a
-// target pragma whatever -march the build uses (callers check precision_supported() first);
-// every header is included before the pragma so that nothing outside this file is compiled
-// for that instruction set.
-#include "slowfeat/nn/bf16.h"
+// Convolution and linear layers with bf16 products (slowfeat/nn/layers_bf16.h). Compiled for
+// AVX512-BF16 by a target pragma whatever -march the build uses (callers check
+// precision_supported() first); every header is included before the pragma so that nothing
+// outside this file is compiled for that instruction set.
+#include "slowfeat/nn/layers_bf16.h"
 
 #include <cstring>
+
+#include "slowfeat/nn/gemm_bf16.h"
 
 #if SF_NN_BF16
 #include <immintrin.h>
@@ -25,51 +27,7 @@ using tiles::Bf16;
 
 inline __mmask16 mask_of(uint32_t n) { return bf16_lane_mask(n); }
 
-void pack_row(const float* x, uint32_t n, uint32_t* out) {
-  uint32_t i = 0;
-  for (; i + 32 <= n; i += 32)
-    _mm512_storeu_si512(out + i / 2, bf16_row_words(_mm512_loadu_ps(x + i), _mm512_loadu_ps(x + i + 16)));
-  if (i < n) {
-    const uint32_t left = n - i;
-    const __m512 lo = _mm512_maskz_loadu_ps(mask_of(left), x + i);
-    const __m512 hi = _mm512_maskz_loadu_ps(mask_of(left > 16 ? left - 16 : 0), x + i + 16);
-    _mm512_mask_storeu_epi32(out + i / 2, mask_of(bf16_words(left)), bf16_row_words(lo, hi));
-  }
-}
-
-void pack_pair(const float* r0, const float* r1, uint32_t n, uint32_t* out) {
-  uint32_t i = 0;
-  for (; i + 16 <= n; i += 16)
-    _mm512_storeu_si512(out + i, bf16_pair_words(_mm512_loadu_ps(r0 + i), r1 ? _mm512_loadu_ps(r1 + i) : _mm512_setzero_ps()));
-  if (i < n) {
-    const __mmask16 m = mask_of(n - i);
-    const __m512 a = _mm512_maskz_loadu_ps(m, r0 + i);
-    const __m512 b = r1 ? _mm512_maskz_loadu_ps(m, r1 + i) : _mm512_setzero_ps();
-    _mm512_mask_storeu_epi32(out + i, m, bf16_pair_words(a, b));
-  }
-}
-
 }  // namespace
-
-void bf16_pack_rows(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
-  for (uint32_t r = 0; r < rows; ++r) pack_row(x + r * ld, n, out + r * ld_out);
-}
-
-void bf16_pack_row_pairs(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
-  for (uint32_t r = 0; r < rows; r += 2)
-    pack_pair(x + r * ld, r + 1 < rows ? x + (r + 1) * ld : nullptr, n, out + (r / 2) * ld_out);
-}
-
-void gemm_bf16_bcast(const Bf16Bcast& g) {
-  tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{g.rows, g.cols, g.steps, g.a, g.a_row, g.a_step, g.b, g.ldb,
-                                                       g.c, g.ldc},
-                                tiles::Epilogue{g.row_bias, g.relu, g.accumulate, nullptr});
-}
-
-void gemm_bf16_dot(uint32_t rows, uint32_t cols, uint32_t words, const uint32_t* a, size_t lda, const uint32_t* b,
-                   size_t ldb, float* c, size_t ldc) {
-  tiles::gemm_dot<Bf16, 4, 6>(tiles::DotArgs<Bf16>{rows, cols, words, a, lda, b, ldb, c, ldc}, 512, 1u << 30);
-}
 
 namespace {
 
@@ -190,4 +148,20 @@ void linear_bf16_backward(const LinearDims& d, const float* x, const uint32_t* w
 }  // namespace sf
 
 #pragma GCC pop_options
+
+#else  // no bf16 on this build: precision_supported(kBf16) is false, so nothing calls these.
+
+namespace sf {
+namespace nn {
+
+void conv2d_bf16_forward(const Conv2dDims&, const float*, const uint32_t*, const float*, float*, uint32_t*, float*, bool) {}
+void conv2d_bf16_backward(const Conv2dDims&, const float*, const uint32_t*, const float*, float*, float*, float*, uint32_t*,
+                          float*, bool, double*, float*) {}
+void linear_bf16_forward(const LinearDims&, const float*, const uint32_t*, const float*, float*, uint32_t*) {}
+void linear_bf16_backward(const LinearDims&, const float*, const uint32_t*, const float*, float*, float*, float*, uint32_t*,
+                          bool, double*) {}
+
+}  // namespace nn
+}  // namespace sf
+
 #endif  // SF_NN_BF16

@@ -1,6 +1,6 @@
-// Adam with the bf16 weight copy fused into its pass (slowfeat/nn/cnn_bf16.h). Compiled
+// Adam with the bf16 weight copy fused into its pass (slowfeat/nn/optim_bf16.h). Compiled
 // for AVX512-BF16 by a target pragma, as layers_bf16.cpp.
-#include "slowfeat/nn/cnn_bf16.h"
+#include "slowfeat/nn/optim_bf16.h"
 
 #if SF_NN_BF16
 #include <immintrin.h>
@@ -69,4 +69,16 @@ void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnSh
 }  // namespace sf
 
 #pragma GCC pop_options
+
+#else  // no bf16 on this build: precision_supported(kBf16) is false, so nothing calls these.
+
+namespace sf {
+namespace nn {
+
+void adam_f32_step_bf16(const AdamCoefficients&, float, const CnnShape&, float*, float*, float*, float*, CnnBf16Weights&,
+                        uint32_t, uint32_t) {}
+
+}  // namespace nn
+}  // namespace sf
+
 #endif  // SF_NN_BF16

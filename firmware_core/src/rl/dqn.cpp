@@ -129,10 +129,8 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
 // online()); a no-op in fp32 or when they are current.
 void DqnAgent::refresh_bf16() {
   if (!bf16_stale_ || config_.precision != nn::Precision::kBf16) return;
-#if SF_NN_BF16
   nn::cnn_bf16_convert(shape_, online_, online_bf16_);
   nn::cnn_bf16_convert(shape_, target_, target_bf16_);
-#endif
   bf16_stale_ = false;
 }
 
@@ -183,17 +181,13 @@ void DqnAgent::soft_update_target() {
   float* t = target_;
   const float* o = online_;
   for (size_t i = 0; i < n; ++i) t[i] += tau * (o[i] - t[i]);
-#if SF_NN_BF16
   if (config_.precision == nn::Precision::kBf16) nn::cnn_bf16_convert(shape_, target_, target_bf16_);
-#endif
 }
 
 void DqnAgent::update_target() {
   if (!ready_) return;
   std::memcpy(target_, online_, shape_.param_bytes());
-#if SF_NN_BF16
   if (config_.precision == nn::Precision::kBf16 && !bf16_stale_) nn::cnn_bf16_copy(shape_, online_bf16_, target_bf16_);
-#endif
 }
 
 void DqnAgent::run_task(void* self, uint32_t task) { static_cast<DqnAgent*>(self)->train_rows(task); }
@@ -206,20 +200,10 @@ void DqnAgent::train_rows(uint32_t t) {
   const uint32_t a_n = shape_.actions, k = shape_.extra;
   const float* ex = k ? extras_ + static_cast<size_t>(row0) * k : nullptr;
   const float* next_ex = k ? next_extras_ + static_cast<size_t>(row0) * k : nullptr;
-  const bool bf16 = config_.precision == nn::Precision::kBf16;
   // The network passes of this precision (bf16: conv and fc1 products from the bf16 copies;
-  // `grad_pass`: the pass the gradient is taken through, with fc1 in float32, cnn_bf16.h).
+  // `grad_pass`: the pass the gradient is taken through, with fc1 in float32, cnn.h).
   auto forward = [&](const float* params, const nn::CnnBf16Weights& w, const float* extra, nn::CnnWorkspace& ws,
-                     bool grad_pass) {
-#if SF_NN_BF16
-    if (bf16) return nn::cnn_forward_bf16(shape_, params, w, n, extra, ws, task.bf16, grad_pass);
-#else
-    (void)w;
-    (void)grad_pass;
-    (void)bf16;
-#endif
-    nn::cnn_forward(shape_, params, n, extra, ws);
-  };
+                     bool grad_pass) { nn::cnn_forward(shape_, params, n, extra, ws, products(w, task.bf16, grad_pass)); };
   // Targets: y = R + discount * max_a Q_target(s', a) (double DQN: Q_target(s', argmax_a Q(s', a)))
   // with R the (n-step) discounted reward sum and s' the state it ends in; discount is 0 at
   // termination (truncated transitions do bootstrap).
@@ -252,13 +236,11 @@ void DqnAgent::train_rows(uint32_t t) {
   // zeroed. With one task the block is then the whole gradient but fc1's weight, and its norm
   // comes from the backward's kernels as they write it (no pass over the block).
   double* const sq = config_.tasks == 1 ? &task.grad_sq : nullptr;
-#if SF_NN_BF16
-  if (bf16) return nn::cnn_backward_bf16(shape_, online_, online_bf16_, n, task.learn, task.bf16, task.grads, true, sq);
-#endif
   // fp32 (fc1_grad_in_adam): fc1's weight gradient is left to Adam (run_adam), which forms
   // it from task.learn.flat and task.learn.dz: the 8 MB tensor is never written, read and
-  // cleared.
-  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, !fc1_grad_in_adam(config_));
+  // cleared. bf16 forms it in the backward (its stored bf16 product).
+  nn::cnn_backward(shape_, online_, n, task.learn, task.grads, true, sq, !fc1_grad_in_adam(config_),
+                   products(online_bf16_, task.bf16, true));
 }
 
 // Sums the task gradients into tasks_[0].grads over this task's share of the block, and the
@@ -292,12 +274,10 @@ void DqnAgent::run_reduce(void* self, uint32_t t) {
 void DqnAgent::run_adam(void* self, uint32_t t) {
   DqnAgent& a = *static_cast<DqnAgent*>(self);
   const nn::AdamCoefficients k = nn::AdamCoefficients::at(a.config_.adam, a.adam_t_);
-#if SF_NN_BF16
   // bf16: the same update, and the bf16 copy of the new weights written in the same pass.
   if (a.config_.precision == nn::Precision::kBf16)
     return nn::adam_f32_step_bf16(k, a.grad_scale_, a.shape_, a.online_, a.tasks_[0].grads, a.adam_m_, a.adam_v_,
                                   a.online_bf16_, t, a.config_.tasks);
-#endif
   // fp32: task 0 updates every tensor but fc1's weight (34 K floats on the paper network)
   // from the block; fc1's rows are shared out, their gradient formed in the update itself.
   const nn::CnnShape& s = a.shape_;

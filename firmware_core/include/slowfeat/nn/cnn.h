@@ -130,12 +130,31 @@ void cnn_init_params(const CnnShape& s, float* block, Pcg32& rng);
 // frame pointer is null.
 void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n, float* x0);
 
+struct CnnBf16Weights;
+struct CnnBf16Scratch;
+
+// How a pass multiplies (precision.h). By default every product is float32. With `bf16` (a
+// bf16 copy of the same weights, cnn_bf16.h) conv2, conv3 and fc1 multiply in bf16 with
+// float32 accumulation; conv1 stays float32 (its k/255 inputs are not bf16 numbers), and fc1
+// too in a forward with `fc1_f32` (the pass whose gradient is taken: fc1's bf16 rounding flips
+// hidden ReLUs near 0, and with them whole rows of the gradient; Bf16Golden measures both).
+// Biases, the head, activations and gradients are float32 either way. The layer sequence is
+// one: the products are chosen layer by layer inside it.
+struct CnnProducts {
+  const CnnBf16Weights* bf16 = nullptr;  // nullptr: float32
+  CnnBf16Scratch* scratch = nullptr;     // the bf16 operands' scratch (with bf16)
+  bool fc1_f32 = false;                  // forward with bf16: fc1 in float32
+};
+
 // The checks of cnn_forward / cnn_backward as a Status, for callers that want the reason
 // (call it once when setting up a loop: nothing it checks changes between steps).
 // kInvalidArgument: n = 0, null params/extra/grads, a workspace never initialised or
-// initialised for another shape, backward on an acting workspace; kOutOfMemory: n > capacity.
+// initialised for another shape, backward on an acting workspace, bf16 products on a build or
+// host without them, without scratch, or a backward without the weights' backward copy;
+// kOutOfMemory: n > capacity, bf16 scratch too small for n.
 Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const float* extra,
-                      const CnnWorkspace& ws, bool backward, const float* grads = nullptr);
+                      const CnnWorkspace& ws, bool backward, const float* grads = nullptr,
+                      const CnnProducts& products = CnnProducts{});
 // The steps between the layers, shared by the float32 and the bf16 network: conv3's output
 // [C][N][HW] to fc1's input [N][C*HW] (PyTorch's flatten order) and back for the gradient;
 // ReLU of the hidden units of z ([N][head_in]) and the copy of the features after them;
@@ -147,16 +166,19 @@ void cnn_hidden_backward(const CnnShape& s, uint32_t n, const float* z, float* d
 
 // Forward of n <= ws.capacity inputs already in ws.x0; `extra` is [n][s.extra] (nullptr if
 // s.extra == 0). Results: ws.q [n][actions], hidden layer in ws.z (row stride head_in()).
-// Does nothing when cnn_check_call(s, params, n, extra, ws, false) fails.
-void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws);
+// Does nothing when cnn_check_call(s, params, n, extra, ws, false, nullptr, products) fails.
+void cnn_forward(const CnnShape& s, const float* params, uint32_t n, const float* extra, CnnWorkspace& ws,
+                 const CnnProducts& products = CnnProducts{});
 // Backward of the last forward (same n) from ws.dq into `grads` (same layout as params):
 // overwritten, or added to with `accumulate`. With `grad_sq`, *grad_sq receives the squared
 // L2 norm of the resulting block, taken as the kernels write it (no extra pass over it).
 // Without `fc1_weight_grad`, fc1's weight gradient (tensor 6) is left untouched and out of
 // grad_sq: the caller forms it inside Adam from ws.flat and ws.dz (linear_adam.h).
-// Does nothing when cnn_check_call(..., true, grads) fails.
+// With bf16 products fc1's weight gradient is always formed (a bf16 product, stored), whatever
+// `fc1_weight_grad`. Does nothing when cnn_check_call(..., true, grads, products) fails.
 void cnn_backward(const CnnShape& s, const float* params, uint32_t n, CnnWorkspace& ws, float* grads,
-                  bool accumulate = false, double* grad_sq = nullptr, bool fc1_weight_grad = true);
+                  bool accumulate = false, double* grad_sq = nullptr, bool fc1_weight_grad = true,
+                  const CnnProducts& products = CnnProducts{});
 
 }  // namespace nn
 }  // namespace sf

@@ -1,10 +1,11 @@
-// The Q-network with bf16 products (precision bf16, see precision.h and bf16.h): the bf16
-// copy of a network's weights in the layouts the kernels read, the bf16 scratch of a
-// workspace, and forward / backward over a CnnWorkspace. Activations, biases, the head
-// (fc2: 0.1% of the MACs, and it produces the Q-values the loss and targets see), gradients
-// and everything after them stay float32.
+// What a Q-network needs for bf16 products (precision bf16, precision.h; the pass itself is
+// cnn_forward / cnn_backward with CnnProducts, cnn.h): the bf16 copy of its weights in the
+// layouts the kernels read, and the bf16 scratch of a workspace. Activations, biases, the
+// head (fc2: 0.1% of the MACs, and it produces the Q-values the loss and targets see),
+// gradients and everything after them stay float32.
 //
-// The sizes are constexpr on every target; the functions exist on SF_NN_BF16 builds only.
+// The sizes are constexpr on every target. On a build without bf16 (SF_NN_BF16 0) the
+// functions do nothing: precision_supported(kBf16) is false there, so no learner calls them.
 #pragma once
 
 #include <cstddef>
@@ -12,9 +13,8 @@
 
 #include "slowfeat/core/arena.h"
 #include "slowfeat/core/status.h"
-#include "slowfeat/nn/bf16.h"
 #include "slowfeat/nn/cnn.h"
-#include "slowfeat/nn/optim.h"
+#include "slowfeat/nn/layers_bf16.h"
 
 namespace sf {
 namespace nn {
@@ -71,34 +71,10 @@ struct CnnBf16Scratch {
   Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena);
 };
 
-#if SF_NN_BF16
-
 // The bf16 copy of the weights in `params` (every tensor `w` holds).
 void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w);
 // Copies the tensors both hold (the forward ones at least) from `from` to `to`.
 void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights& to);
-
-// As cnn_forward / cnn_backward, the conv and fc1 products in bf16 from `w`; `params` gives
-// the biases and fc2. Backward needs `w.backward`; grad_sq as in cnn_backward.
-// The forward keeps conv1 in float32 (its k/255 inputs are not bf16 numbers), and fc1 too
-// when `fc1_f32`: the pass whose gradient is taken (the online forward) sets it, because
-// fc1's bf16 rounding flips hidden ReLUs near 0 and with them whole rows of the gradient
-// (Bf16Golden measures both effects); the target pass, whose error reaches the gradient
-// only through the targets' values, leaves it off.
-void cnn_forward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, const float* extra,
-                      CnnWorkspace& ws, CnnBf16Scratch& scratch, bool fc1_f32 = false);
-void cnn_backward_bf16(const CnnShape& s, const float* params, const CnnBf16Weights& w, uint32_t n, CnnWorkspace& ws,
-                       CnnBf16Scratch& scratch, float* grads, bool accumulate = false, double* grad_sq = nullptr);
-
-// One Adam step over the parameter block (bit-identical to adam_f32_step_and_clear, grads
-// zeroed) that writes the bf16 copy `w` of the updated weights in the same pass: fc1 is
-// updated two rows at a time, a few hundred columns at a time, and each piece is converted
-// while it is in L1; the small tensors are converted after their update. Task `task` of
-// `tasks` (1 or 2) takes its share of fc1's row pairs; task 0 also takes the other tensors.
-void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnShape& s, float* params, float* grads,
-                        float* m, float* v, CnnBf16Weights& w, uint32_t task = 0, uint32_t tasks = 1);
-
-#endif  // SF_NN_BF16
 
 }  // namespace nn
 }  // namespace sf

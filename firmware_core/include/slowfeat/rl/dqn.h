@@ -40,6 +40,7 @@
 #include "slowfeat/core/status.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/nn/cnn_bf16.h"
+#include "slowfeat/nn/optim_bf16.h"
 #include "slowfeat/nn/linear_adam.h"
 #include "slowfeat/nn/optim.h"
 #include "slowfeat/nn/precision.h"
@@ -217,6 +218,10 @@ class DqnAgent {
   // Rows of the batch that task t learns from: [t * per_task, + task_rows).
   static constexpr uint32_t task_rows(const DqnConfig& c, uint32_t t) {
     return (t + 1) * per_task(c) <= c.batch ? per_task(c) : c.batch - t * per_task(c);
+  }
+  // The products of this learner's passes (cnn.h): float32, or bf16 from `w` (precision bf16).
+  nn::CnnProducts products(const nn::CnnBf16Weights& w, nn::CnnBf16Scratch& scratch, bool fc1_f32) const {
+    return config_.precision == nn::Precision::kBf16 ? nn::CnnProducts{&w, &scratch, fc1_f32} : nn::CnnProducts{};
   }
   void refresh_bf16();
   static void run_task(void* self, uint32_t task);
