@@ -108,6 +108,7 @@ target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_c
 add_library(host_quant STATIC
   src/quant/frame_recorder.cpp
   src/quant/quant_codegen.cpp
+  src/quant/quant_export.cpp
   src/quant/quant_evaluation.cpp
   src/quant/quant_policy.cpp
 )

@@ -354,25 +354,32 @@ void write_text(const std::string& path, const std::string& text) {
   o << text;
 }
 
+// The layout slowfeat train writes (experiment/run_dir.h): a manifest, checkpoints, the best
+// one named by evaluation.json, and transfer_inputs naming the frozen parts.
 TEST(ResolvePolicySource, RunDirectoryLayout) {
   const std::string run = ::testing::TempDir() + "/resolve_run";
-  std::filesystem::remove_all(run);  // a previous run's run.json would change the first answers
+  std::filesystem::remove_all(run);  // a previous run's files would change the first answers
   host::make_directories(run + "/checkpoints");
+  const std::string manifest = "{\"format\": \"slowfeat.run\", \"version\": 1, \"stage\": \"train\", \"config\": {}";
   write_text(run + "/checkpoints/episode-000250.sfb", "x");
   write_text(run + "/checkpoints/episode-001000.sfb", "x");
   write_text(run + "/checkpoints/episode-000500.sfb", "x");
+  EXPECT_THROW(host::resolve_policy_source(run), std::runtime_error);  // no run.json: not a run
+  write_text(run + "/run.json", manifest + "}");
   EXPECT_EQ(host::resolve_policy_source(run).weights, run + "/checkpoints/episode-001000.sfb");
   write_text(run + "/evaluation.json", "{\"best_checkpoint\": \"checkpoints/episode-000500.sfb\"}");
   host::PolicySource s = host::resolve_policy_source(run);
   EXPECT_EQ(s.weights, run + "/checkpoints/episode-000500.sfb");
   EXPECT_FALSE(s.transfer);
-  write_text(run + "/run.json",
-             "{\"transfer\": {\"mode\": \"sfa\", \"source_model\": \"/abs/source.sfb\", \"projection\": \"p/proj.sfb\"}}");
+  write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"sfa\", \"source_model\": "
+                                           "\"/abs/source.sfb\", \"projection\": \"p/proj.sfb\"}}");
   s = host::resolve_policy_source(run);
   EXPECT_TRUE(s.transfer);
   EXPECT_EQ(s.source_model, "/abs/source.sfb");
   EXPECT_EQ(s.projection, run + "/p/proj.sfb");
-  write_text(run + "/run.json", "{\"transfer\": {\"mode\": \"sfa\", \"source_model\": \"s.sfb\"}}");
+  write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"none\"}}");
+  EXPECT_FALSE(host::resolve_policy_source(run).transfer);
+  write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"sfa\", \"source_model\": \"s.sfb\"}}");
   EXPECT_THROW(host::resolve_policy_source(run), std::runtime_error);
   EXPECT_THROW(host::resolve_policy_source(run + "/missing"), std::runtime_error);
   const std::string empty = ::testing::TempDir() + "/resolve_empty";

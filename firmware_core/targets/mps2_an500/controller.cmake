@@ -59,10 +59,11 @@ add_custom_command(OUTPUT ${GEN}/paper_weights/0.weight.npy
 slowfeat_policy_export(paper ${GEN}/paper_weights ${GEN}/paper_weights/0.weight.npy)
 slowfeat_policy_export(compact ${GOLDEN_COMPACT})
 # Transfer (compact): SFA (k = 8) of the golden source's hidden layer on the stream; a fresh
-# new network with 8 extra inputs; a run directory in the layout resolve_policy_source() reads.
+# new network with 8 extra inputs; a run directory with the manifest a training run writes
+# (experiment/run_dir.h: its transfer_inputs name the frozen source and the projection).
 set(TR ${GEN}/transfer_run)
 file(MAKE_DIRECTORY ${TR}/checkpoints)
-file(WRITE ${TR}/run.json "{\"transfer\": {\"mode\": \"sfa\", \"source_model\": \"${GOLDEN_COMPACT}\", \"projection\": \"sfa/projection.sfb\"}}\n")
+file(WRITE ${TR}/run.json "{\"format\": \"slowfeat.run\", \"version\": 1, \"stage\": \"train\", \"config\": {}, \"transfer_inputs\": {\"mode\": \"sfa\", \"source_model\": \"${GOLDEN_COMPACT}\", \"projection\": \"sfa/projection.sfb\"}}\n")
 add_custom_command(OUTPUT ${TR}/sfa/projection.sfb ${TR}/checkpoints/episode-000001.sfb
   COMMAND ${HOST_SLOWFEAT} net forward --weights ${GOLDEN_COMPACT} --frames ${STREAM}/frames.npy --out ${TR}/q.npy --hidden ${TR}/hidden.npy
   COMMAND ${HOST_SLOWFEAT} features fit --method sfa --input ${TR}/hidden.npy --lengths ${STREAM}/lengths.npy -k 8 --out ${TR}/sfa

@@ -1,6 +1,5 @@
 #include "slowfeat/host/quant_policy.h"
 
-#include <dirent.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include "slowfeat/core/arena.h"
 #include "slowfeat/core/blob.h"
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/nn/cnn.h"
@@ -64,7 +64,12 @@ PolicySource resolve_policy_source(const std::string& path) {
     return s;
   }
   if (!is_dir(path)) throw std::runtime_error("'" + path + "': neither a weights file/directory nor a run directory");
-  const std::string eval = path + "/evaluation.json";
+  // A run directory of slowfeat train, read through its own type (experiment/run_dir.h): the
+  // best checkpoint by validation, else the newest; the transfer inputs its manifest records.
+  const experiment::RunDir dir(path);
+  if (!dir.has_manifest()) throw std::runtime_error("'" + path + "': a directory without weights or run.json");
+  const nlohmann::json manifest = dir.read_manifest();
+  const std::string eval = dir.file("evaluation.json");
   if (is_file(eval)) {
     const nlohmann::json j = read_json(eval);
     if (j.contains("best_checkpoint")) {
@@ -75,41 +80,24 @@ PolicySource resolve_policy_source(const std::string& path) {
     }
   }
   if (s.weights.empty()) {
-    const std::string dir = path + "/checkpoints";
-    std::vector<std::string> names;
-    if (DIR* d = ::opendir(dir.c_str())) {
-      while (const dirent* e = ::readdir(d)) {
-        const std::string n = e->d_name;
-        if (n.size() > 15 && n.compare(0, 8, "episode-") == 0 && n.compare(n.size() - 4, 4, ".sfb") == 0) names.push_back(n);
-      }
-      ::closedir(d);
-    }
-    if (names.empty())
+    const std::vector<experiment::CheckpointFile> cps = dir.checkpoints();
+    if (cps.empty())
       throw std::runtime_error("'" + path + "': a run directory without evaluation.json best_checkpoint or checkpoints/episode-*.sfb");
-    // episode-NNNNNN.sfb: zero-padded, so the newest sorts last (compare numbers anyway).
-    std::sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
-      const unsigned long x = std::strtoul(a.c_str() + 8, nullptr, 10), y = std::strtoul(b.c_str() + 8, nullptr, 10);
-      return x != y ? x < y : a < b;
-    });
-    s.weights = dir + "/" + names.back();
-    s.how = "newest checkpoint in " + dir;
+    s.weights = cps.back().path;
+    s.how = "newest checkpoint in " + dir.file("checkpoints");
   }
-  const std::string run = path + "/run.json";
-  if (is_file(run)) {
-    const nlohmann::json j = read_json(run);
-    if (j.contains("transfer") && j["transfer"].is_object()) {
-      const nlohmann::json& t = j["transfer"];
-      s.mode = t.value("mode", std::string("none"));
-      if (s.mode != "none") {
-        s.transfer = true;
-        if (!t.contains("source_model") || !t["source_model"].is_string())
-          throw std::runtime_error("'" + run + "': transfer.source_model must name the source network");
-        s.source_model = under(path, t["source_model"].get<std::string>());
-        if (s.mode != "full") {
-          if (!t.contains("projection") || !t["projection"].is_string())
-            throw std::runtime_error("'" + run + "': transfer mode '" + s.mode + "' needs transfer.projection");
-          s.projection = under(path, t["projection"].get<std::string>());
-        }
+  if (manifest.contains("transfer_inputs") && manifest["transfer_inputs"].is_object()) {
+    const nlohmann::json& t = manifest["transfer_inputs"];
+    s.mode = t.value("mode", std::string("none"));
+    if (s.mode != "none") {
+      s.transfer = true;
+      if (!t.contains("source_model") || !t["source_model"].is_string())
+        throw std::runtime_error("'" + dir.file("run.json") + "': transfer_inputs.source_model must name the source network");
+      s.source_model = under(path, t["source_model"].get<std::string>());
+      if (s.mode != "full") {
+        if (!t.contains("projection") || !t["projection"].is_string())
+          throw std::runtime_error("'" + dir.file("run.json") + "': transfer mode '" + s.mode + "' needs transfer_inputs.projection");
+        s.projection = under(path, t["projection"].get<std::string>());
       }
     }
   }

@@ -28,11 +28,12 @@ struct PolicySource {
   std::string how;           // how `weights` was found, for messages
 };
 
-// One place that knows the run-directory layout (adapt it here when the layout changes):
+// What to quantise:
 //  - a file, or a directory holding 0.weight.npy: the weights themselves;
-//  - RUN_DIR: RUN_DIR/evaluation.json "best_checkpoint" (relative to RUN_DIR), else the newest
-//    RUN_DIR/checkpoints/episode-*.sfb; RUN_DIR/run.json "transfer": {"mode", "source_model",
-//    "projection"} (paths relative to RUN_DIR unless absolute) makes it a transfer policy.
+//  - a run directory of slowfeat train (read through experiment::RunDir): its evaluation.json
+//    "best_checkpoint", else its newest checkpoint; the manifest's "transfer_inputs" (mode,
+//    source_model, projection; paths relative to RUN_DIR unless absolute, as the trainer
+//    writes them) make it a transfer policy.
 PolicySource resolve_policy_source(const std::string& run_dir_or_weights);
 
 // A float policy in memory.
