@@ -81,6 +81,7 @@ add_library(host_experiment STATIC
   src/experiment/episode_player.cpp
   src/experiment/protocol.cpp
   src/experiment/trainer.cpp
+  src/experiment/features_stage.cpp
   src/experiment/training_episodes.cpp
   src/experiment/numeric_faults.cpp
   src/experiment/source_features.cpp
@@ -97,7 +98,7 @@ add_library(host_experiment STATIC
 add_dependencies(host_experiment slowfeat_git_revision)
 target_include_directories(host_experiment PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(host_experiment PRIVATE SLOWFEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(host_experiment PUBLIC host_sim host_net host_io nlohmann_json::nlohmann_json
+target_link_libraries(host_experiment PUBLIC host_sim host_net host_io host_features nlohmann_json::nlohmann_json
                       PRIVATE slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_experiment)
 target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_collect.cpp app/cmd_run.cpp
