@@ -33,6 +33,7 @@ add_library(firmware_core STATIC
   src/quant/requant.cpp
   src/rl/dqn.cpp
   src/rl/feature_dqn.cpp
+  src/rl/hil_wire.cpp
   src/rl/replay.cpp
   src/rl/slow_feature_learner.cpp
 )
@@ -80,6 +81,13 @@ if(NOT CMAKE_CROSSCOMPILING)
                                 "-march=${SLOWFEAT_NN_ARCH};${slowfeat_avx_warnings}")
   endif()
 endif()
+
+# The on-device learner computes the same bits on the host and on the controller (the
+# hardware-in-the-loop run checks it, docs/controller.md): its sources are fixed-order loops, and
+# no build may contract a * b + c into a fused multiply-add (GCC does by default where the ISA
+# has one: the M7's FPv5, the host's -march=native). Also the generator (normal() feeds IncSFA).
+set_property(SOURCE src/core/rng.cpp src/features/incsfa.cpp src/rl/feature_dqn.cpp src/rl/slow_feature_learner.cpp
+             APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 
 # The self-test suites: run on the board (targets/) and on the host (tests/).
 add_library(firmware_selftest STATIC

@@ -148,10 +148,11 @@ TEST(IncSfa, MemoryIsFixedAndBadInputIsRefused) {
   IncSfaParams p;
   p.input_dim = 512;
   p.output_dim = 100;
-  // Default whitening_dim = 2 k = 200: floats D*K + k*K + 3D + 5K + 3k, plus alignment.
+  // Default whitening_dim = 2 k = 200: floats D*K + k*K + 3D + 5K + 3k, K bytes (the kept
+  // components), plus alignment.
   const size_t floats = 512 * 200 + 100 * 200 + 3 * 512 + 5 * 200 + 3 * 100;
-  EXPECT_GE(IncSfa::arena_bytes(p), floats * sizeof(float));
-  EXPECT_LE(IncSfa::arena_bytes(p), floats * sizeof(float) + 13 * 64);
+  EXPECT_GE(IncSfa::arena_bytes(p), floats * sizeof(float) + 200);
+  EXPECT_LE(IncSfa::arena_bytes(p), floats * sizeof(float) + 200 + 14 * 64);
   std::vector<uint8_t> memory(IncSfa::arena_bytes(p));
   Arena arena(memory.data(), memory.size());
   IncSfa inc;

@@ -65,13 +65,13 @@ SlowFeatureLearnerConfig corridor_config() {
 
 // Learns from `seed`'s random walk; returns how many of the 10 non-terminal states the greedy
 // head walks toward the goal.
-int corridor_states_right(uint64_t seed) {
-  const SlowFeatureLearnerConfig cfg = corridor_config();
+int corridor_states_right(uint64_t seed, const SlowFeatureLearnerConfig& cfg = corridor_config(),
+                          float* feature_max_out = nullptr, uint32_t* rank_out = nullptr) {
   std::vector<uint64_t> mem(SlowFeatureLearner::arena_bytes(cfg) / 8 + 1);
   Arena arena(mem.data(), mem.size() * 8);
   SlowFeatureLearner learner;
-  Pcg32 init(1 + 10 * seed), rng(2 + 10 * seed), env(3 + 10 * seed);
-  EXPECT_TRUE(learner.init(cfg, arena, init, rng).is_ok());
+  Pcg32 init(1 + 10 * seed), rng(2 + 10 * seed), env(3 + 10 * seed), act(4 + 10 * seed);
+  EXPECT_TRUE(learner.init(cfg, arena, init, rng, act).is_ok());
   EXPECT_LE(arena.high_water(), SlowFeatureLearner::arena_bytes(cfg));
   int8_t h[kD];
   for (int episode = 0; episode < 1500; ++episode) {
@@ -107,7 +107,12 @@ int corridor_states_right(uint64_t seed) {
   std::printf("corridor seed %llu: %d of 10 states walk toward the goal after %llu gradient steps (loss %.4f)\n",
               static_cast<unsigned long long>(seed), right, static_cast<unsigned long long>(learner.head().grad_steps()),
               learner.head().last_loss());
-  EXPECT_LT(feature_max, 4.0f) << "slow features of seed " << seed << " are not unit-scale";
+  if (feature_max_out) {
+    *feature_max_out = feature_max;
+  } else {
+    EXPECT_LT(feature_max, 4.0f) << "slow features of seed " << seed << " are not unit-scale";
+  }
+  if (rank_out) *rank_out = learner.incsfa().whitening_rank();
   return right;
 }
 
@@ -117,20 +122,90 @@ TEST(SlowFeatureLearner, LearnsToWalkTowardTheGoalFromRandomBehaviour) {
   for (uint64_t seed = 0; seed < 5; ++seed) EXPECT_GE(corridor_states_right(seed), 9) << "seed " << seed;
 }
 
+// IncSFA chooses its whitening rank from the spectrum it measures (incsfa.h): with room for 10
+// components on a code that varies in 7 directions, the 3 empty ones are dropped and the head
+// learns as with whitening_dim 7. The control: with the rank threshold off, the empty
+// components are whitened, their amplified rounding noise becomes the "slowest" features
+// (far from unit scale) and learning fails on most seeds (3 of 10 states before the choice
+// existed).
+TEST(SlowFeatureLearner, WhiteningRankFollowsTheMeasuredSpectrum) {
+  SlowFeatureLearnerConfig cfg = corridor_config();
+  cfg.incsfa.whitening_dim = 10;
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    float feature_max = 0.0f;
+    uint32_t rank = 0;
+    EXPECT_GE(corridor_states_right(seed, cfg, &feature_max, &rank), 9) << "seed " << seed;
+    EXPECT_EQ(rank, 7u) << "seed " << seed;
+    EXPECT_LT(feature_max, 4.0f) << "seed " << seed;
+  }
+  cfg.incsfa.rank_threshold = 0.0f;
+  float feature_max = 0.0f;
+  uint32_t rank = 0;
+  (void)corridor_states_right(0, cfg, &feature_max, &rank);
+  EXPECT_EQ(rank, 10u);
+  EXPECT_GT(feature_max, 4.0f) << "without the rank choice the empty components should blow up";
+}
+
+// The greedy policy saved as a blob and loaded into another learner acts the same; a blob of
+// another shape or a damaged one is refused and leaves the learner as it was.
+TEST(SlowFeatureLearner, SavedPolicyActsTheSame) {
+  const SlowFeatureLearnerConfig cfg = corridor_config();
+  std::vector<uint64_t> mem_a(SlowFeatureLearner::arena_bytes(cfg) / 8 + 1), mem_b(mem_a.size());
+  Arena arena_a(mem_a.data(), mem_a.size() * 8), arena_b(mem_b.data(), mem_b.size() * 8);
+  SlowFeatureLearner a, b;
+  Pcg32 init_a(1), init_b(9), rng(2), act(3), env(4);
+  ASSERT_TRUE(a.init(cfg, arena_a, init_a, rng, act).is_ok());
+  ASSERT_TRUE(b.init(cfg, arena_b, init_b, rng, act).is_ok());
+  std::vector<uint8_t> blob(SlowFeatureLearner::policy_blob_bytes(cfg));
+  EXPECT_EQ(a.save_policy(Span<uint8_t>(blob.data(), blob.size())).status().code(), StatusCode::kInvalidArgument);
+  int8_t h[kD];
+  encode(3, 0, h);
+  ASSERT_TRUE(a.begin_episode(h).is_ok());
+  for (int t = 0; t < 2000; ++t) {
+    const int pos = 1 + static_cast<int>(env.below(5));
+    encode(pos, t % 2 ? 0 : kCells - 1, h);
+    ASSERT_TRUE(a.observe(a.act(h), pos == 3 ? 1.0f : 0.0f, h, false, t % 50 == 49).is_ok());
+    if (t % 50 == 49) {
+      ASSERT_TRUE(a.begin_episode(h).is_ok());
+    }
+  }
+  Result<size_t> n = a.save_policy(Span<uint8_t>(blob.data(), blob.size()));
+  ASSERT_TRUE(n.is_ok());
+  EXPECT_EQ(n.value(), blob.size());
+  ASSERT_TRUE(b.load_policy(Span<const uint8_t>(blob.data(), blob.size())).is_ok());
+  for (int goal : {0, kCells - 1})
+    for (int pos = 0; pos < kCells; ++pos) {
+      encode(pos, goal, h);
+      float qa[3], qb[3];
+      EXPECT_EQ(a.greedy(h, qa), b.greedy(h, qb));
+      for (int i = 0; i < 3; ++i) EXPECT_EQ(qa[i], qb[i]);
+    }
+  SlowFeatureLearnerConfig other = cfg;
+  other.head.hidden = 16;
+  std::vector<uint64_t> mem_c(SlowFeatureLearner::arena_bytes(other) / 8 + 1);
+  Arena arena_c(mem_c.data(), mem_c.size() * 8);
+  SlowFeatureLearner c;
+  ASSERT_TRUE(c.init(other, arena_c, init_b, rng, act).is_ok());
+  EXPECT_EQ(c.load_policy(Span<const uint8_t>(blob.data(), blob.size())).code(), StatusCode::kShapeMismatch);
+  EXPECT_FALSE(c.has_snapshot());
+  blob[blob.size() / 2] ^= 0x40;
+  EXPECT_EQ(b.load_policy(Span<const uint8_t>(blob.data(), blob.size())).code(), StatusCode::kCorrupt);
+}
+
 TEST(SlowFeatureLearner, NoHeapAfterInitAndArgumentChecks) {
   const SlowFeatureLearnerConfig cfg = corridor_config();
   std::vector<uint64_t> mem(SlowFeatureLearner::arena_bytes(cfg) / 8 + 1);
   Arena arena(mem.data(), mem.size() * 8);
   SlowFeatureLearner learner;
-  Pcg32 init(1), rng(2);
+  Pcg32 init(1), rng(2), act(3);
   int8_t h[kD];
   encode(3, 0, h);
   EXPECT_FALSE(learner.begin_episode(h).is_ok());  // before init
   SlowFeatureLearnerConfig bad = cfg;
   bad.incsfa.output_dim = 5;
-  EXPECT_EQ(learner.init(bad, arena, init, rng).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(learner.init(bad, arena, init, rng, act).code(), StatusCode::kInvalidArgument);
   arena.reset();
-  ASSERT_TRUE(learner.init(cfg, arena, init, rng).is_ok());
+  ASSERT_TRUE(learner.init(cfg, arena, init, rng, act).is_ok());
   test::AllocationScope scope;
   ASSERT_TRUE(learner.begin_episode(h).is_ok());
   for (int t = 0; t < 2000; ++t) {

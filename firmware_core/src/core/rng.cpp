@@ -6,7 +6,31 @@ namespace sf {
 
 namespace {
 constexpr uint64_t kMultiplier = 6364136223846793005ULL;
+
+// Natural logarithm of x in (0, 1] from IEEE-754 basic operations only (no libm), so that
+// normal() gives the same bits with glibc on the host and newlib on the controller: x = m 2^e
+// with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(f), f = (m - 1) / (m + 1), |f| < 0.1716,
+// summed to f^19 in double (error below 1e-16 relative: far below the float result's ulp).
+double portable_log(double x) {
+  int e = 0;
+  while (x < 0.70710678118654752440) {
+    x *= 2.0;
+    --e;
+  }
+  while (x >= 1.41421356237309504880) {
+    x *= 0.5;
+    ++e;
+  }
+  const double f = (x - 1.0) / (x + 1.0);
+  const double f2 = f * f;
+  double term = f, sum = 0.0;
+  for (int k = 1; k <= 19; k += 2) {
+    sum += term / k;
+    term *= f2;
+  }
+  return 2.0 * sum + e * 0.69314718055994530942;
 }
+}  // namespace
 
 Pcg32::Pcg32(uint64_t seed, uint64_t stream) : state_(0), increment_((stream << 1u) | 1u) {
   next_u32();
@@ -55,7 +79,7 @@ float Pcg32::normal() {
     v = 2.0f * uniform() - 1.0f;
     s = u * u + v * v;
   } while (s >= 1.0f || s == 0.0f);
-  const float factor = std::sqrt(-2.0f * std::log(s) / s);
+  const float factor = std::sqrt(static_cast<float>(-2.0 * portable_log(s) / s));
   spare_normal_ = v * factor;
   has_spare_normal_ = true;
   return u * factor;

@@ -4,15 +4,10 @@
 #include <cmath>
 #include <cstring>
 
-#include <Eigen/Core>
-
 namespace sf {
 namespace features {
 
 namespace {
-
-using VecMap = Eigen::Map<Eigen::VectorXf>;
-using CVecMap = Eigen::Map<const Eigen::VectorXf>;
 
 constexpr float kTiny = 1e-30f;
 
@@ -22,6 +17,22 @@ IncSfaParams resolved(const IncSfaParams& p) {
   return q;
 }
 
+// Fixed-order kernels (incsfa.h, "Arithmetic"): four partial sums, combined as (0+1)+(2+3).
+float dot(const float* a, const float* b, uint32_t n) {
+  float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
+  uint32_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+float squared_norm(const float* a, uint32_t n) { return dot(a, a, n); }
+
 }  // namespace
 
 size_t IncSfa::arena_bytes(const IncSfaParams& params) {
@@ -29,7 +40,7 @@ size_t IncSfa::arena_bytes(const IncSfaParams& params) {
   const size_t d = p.input_dim, kw = p.whitening_dim, k = p.output_dim;
   return 3 * Arena::worst_case_bytes(d * sizeof(float)) + Arena::worst_case_bytes(kw * d * sizeof(float)) +
          5 * Arena::worst_case_bytes(kw * sizeof(float)) + Arena::worst_case_bytes(k * kw * sizeof(float)) +
-         3 * Arena::worst_case_bytes(k * sizeof(float));
+         3 * Arena::worst_case_bytes(k * sizeof(float)) + Arena::worst_case_bytes(kw);
 }
 
 Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
@@ -39,25 +50,29 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
   // The largest block is K x D floats; arena_bytes() is size_t arithmetic (32 bits on the M7).
   if (static_cast<uint64_t>(p.whitening_dim) * p.input_dim > (static_cast<size_t>(-1) / sizeof(float)) / 8)
     return Status(StatusCode::kInvalidArgument, "incsfa: K x D too large for this address space");
-  const float floats[] = {p.amnesic_n1, p.amnesic_n2, p.amnesic_m,  p.amnesic_c,    p.mca_eta,
-                          p.gamma,      p.init_scale, p.delta_rate, p.deflation_step};
+  const float floats[] = {p.amnesic_n1, p.amnesic_n2, p.amnesic_m,  p.amnesic_c,     p.mca_eta,
+                          p.gamma,      p.init_scale, p.delta_rate, p.deflation_step, p.rank_threshold};
   for (float f : floats)
     if (!std::isfinite(f)) return Status(StatusCode::kInvalidArgument, "incsfa: a parameter is NaN or Inf");
   if (!(p.mca_eta > 0 && p.mca_eta < 0.5f) || !(p.gamma > 0) || !(p.init_scale > 0) ||
-      !(p.delta_rate > 0 && p.delta_rate <= 1) || !(p.deflation_step >= 0 && p.deflation_step <= 1))
+      !(p.delta_rate > 0 && p.delta_rate <= 1) || !(p.deflation_step >= 0 && p.deflation_step <= 1) ||
+      !(p.rank_threshold >= 0 && p.rank_threshold < 1))
     return Status(StatusCode::kInvalidArgument,
-                  "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0, 0 < delta_rate <= 1, 0 <= deflation_step <= 1");
+                  "incsfa: need 0 < eta < 0.5, gamma > 0, init_scale > 0, 0 < delta_rate <= 1, 0 <= deflation_step <= 1, "
+                  "0 <= rank_threshold < 1");
   if (!(p.amnesic_n1 >= 1 && p.amnesic_n2 > p.amnesic_n1 && p.amnesic_m > 0 && p.amnesic_c >= 0 &&
         p.amnesic_c < p.amnesic_n1 - 1))
     return Status(StatusCode::kInvalidArgument, "incsfa: need 1 <= n1 < n2, m > 0, 0 <= c < n1 - 1");
   const uint32_t d = p.input_dim, kw = p.whitening_dim, k = p.output_dim;
-  float* blocks[14];
-  const size_t sizes[14] = {d, d, d, static_cast<size_t>(kw) * d, kw, kw, kw, kw, kw, static_cast<size_t>(k) * kw, k, k, k, 1};
+  float* blocks[13];
+  const size_t sizes[13] = {d, d, d, static_cast<size_t>(kw) * d, kw, kw, kw, kw, kw, static_cast<size_t>(k) * kw, k, k, k};
   for (int i = 0; i < 13; ++i) {
     Span<float> s = arena.allocate_array<float>(sizes[i]);
     if (s.empty()) return Status(StatusCode::kOutOfMemory, "incsfa: arena too small");
     blocks[i] = s.data();
   }
+  Span<uint8_t> active = arena.allocate_array<uint8_t>(kw);
+  if (active.empty()) return Status(StatusCode::kOutOfMemory, "incsfa: arena too small");
   mean_ = blocks[0];
   u_ = blocks[1];
   r_ = blocks[2];
@@ -71,6 +86,7 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
   g_ = blocks[10];
   delta_ = blocks[11];
   y_ = blocks[12];
+  active_ = active.data();
   p_ = p;
   n_ = 0;
   nd_ = 0;
@@ -88,11 +104,13 @@ Status IncSfa::init(const IncSfaParams& params, Arena& arena, Pcg32& rng) {
     zprev_[j] = 0;
   }
   for (uint32_t j = 0; j < k; ++j) {
-    VecMap w(w_ + static_cast<size_t>(j) * kw, kw);
+    float* w = w_ + static_cast<size_t>(j) * kw;
     for (uint32_t i = 0; i < kw; ++i) w[i] = p.init_scale * rng.normal();
-    w /= w.norm();
+    const float norm = std::sqrt(squared_norm(w, kw));
+    for (uint32_t i = 0; i < kw; ++i) w[i] /= norm;
     delta_[j] = 0;
   }
+  update_rank();
   return Status::ok();
 }
 
@@ -109,6 +127,18 @@ void IncSfa::amnesic(double i, float* w_old, float* w_new) const {
   *w_new = static_cast<float>((1.0 + l) / i);
 }
 
+void IncSfa::update_rank() {
+  const uint32_t kw = p_.whitening_dim;
+  float lmax = 0.0f;
+  for (uint32_t j = 0; j < kw; ++j) lmax = lambda_[j] > lmax ? lambda_[j] : lmax;
+  const float floor = p_.rank_threshold * lmax;
+  rank_ = 0;
+  for (uint32_t j = 0; j < kw; ++j) {
+    active_[j] = p_.rank_threshold <= 0.0f || lambda_[j] > floor ? 1 : 0;
+    rank_ += active_[j];
+  }
+}
+
 Status IncSfa::update(const float* x) {
   if (mean_ == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: not initialised");
   if (x == nullptr) return Status(StatusCode::kInvalidArgument, "incsfa: null sample");
@@ -120,29 +150,29 @@ Status IncSfa::update(const float* x) {
   // 1. Amnesic mean (weights of the n-th sample: the first sample is the mean).
   float m1, m2;
   amnesic(n, &m1, &m2);
-  CVecMap xv(x, d);
-  VecMap mean(mean_, d), u(u_, d), r(r_, d);
-  mean = m1 * mean + m2 * xv;
-  u = xv - mean;
-  r = u;
+  for (uint32_t i = 0; i < d; ++i) {
+    mean_[i] = m1 * mean_[i] + m2 * x[i];
+    u_[i] = x[i] - mean_[i];
+    r_[i] = u_[i];
+  }
   // 2. CCIPCA; MDP's CCIPCANode uses the weights of sample n + 1 (never zero for the old
   //    estimate). Dot products with u and r are carried as scalars to save passes.
   float w1, w2;
   amnesic(n + 1.0, &w1, &w2);
-  float rr = r.squaredNorm();
+  float rr = squared_norm(r_, d);
   float ur = rr;
   for (uint32_t j = 0; j < kw; ++j) {
-    VecMap v(v_ + static_cast<size_t>(j) * d, d);
-    const float rv = r.dot(v);
-    const float uv = u.dot(v);
+    float* v = v_ + static_cast<size_t>(j) * d;
+    const float rv = dot(r_, v, d);
+    const float uv = dot(u_, v, d);
     const float a = w2 * rv / std::sqrt(vsq_[j] > kTiny ? vsq_[j] : kTiny);
-    v = w1 * v + a * r;
+    for (uint32_t i = 0; i < d; ++i) v[i] = w1 * v[i] + a * r_[i];
     // |v'|^2 = w1^2 |v|^2 + 2 w1 a (r.v) + a^2 |r|^2: every term >= 0 (a has the sign of r.v),
     // so the formula is accurate without a pass over v; refreshed exactly every 64 samples.
     float vsq = w1 * w1 * vsq_[j] + 2.0f * w1 * a * rv + a * a * rr;
-    if ((n_ + j) % 64 == 0) vsq = v.squaredNorm();
+    if ((n_ + j) % 64 == 0) vsq = squared_norm(v, d);
     if (!(vsq > kTiny)) {  // degenerate (zero residual twice): restart the vector from r
-      v = r;
+      for (uint32_t i = 0; i < d; ++i) v[i] = r_[i];
       vsq = rr > kTiny ? rr : kTiny;
     }
     vsq_[j] = vsq;
@@ -154,32 +184,36 @@ Status IncSfa::update(const float* x) {
     // Deflate: r <- r - (r . vn) vn. |r|^2 and u.r follow by algebra unless that cancels
     // (more than 3/4 of |r|^2 removed): then they are recomputed.
     const float c = rv_new / vsq;
-    r -= c * v;
+    for (uint32_t i = 0; i < d; ++i) r_[i] -= c * v[i];
     const float rr_new = rr - c * rv_new;
     if (rr_new > 0.25f * rr) {
       rr = rr_new;
       ur -= c * uv_new;
     } else {
-      rr = r.squaredNorm();
-      ur = u.dot(r);
+      rr = squared_norm(r_, d);
+      ur = dot(u_, r_, d);
     }
   }
-  // 3./4. Derivative and MCA with sequential addition.
+  // The whitening rank from the updated spectrum: components below it carry no signal.
+  update_rank();
+  for (uint32_t j = 0; j < kw; ++j)
+    if (!active_[j]) z_[j] = 0.0f;
+  // 3./4. Derivative and MCA with sequential addition, inside the kept components.
   if (has_prev_) {
     ++nd_;
-    VecMap zdot(zdot_, kw);
-    zdot = CVecMap(z_, kw) - CVecMap(zprev_, kw);
+    for (uint32_t j = 0; j < kw; ++j) zdot_[j] = z_[j] - zprev_[j];
     const float inv_n = 1.0f / static_cast<float>(nd_);
     const float dw2 = inv_n > p_.delta_rate ? inv_n : p_.delta_rate;
     const float dw1 = 1.0f - dw2;
-    for (uint32_t j = 0; j < k; ++j) {
-      VecMap w(w_ + static_cast<size_t>(j) * kw, kw);
+    const uint32_t found = k < rank_ ? k : rank_;  // slow features the kept rank holds
+    for (uint32_t j = 0; j < found; ++j) {
+      float* w = w_ + static_cast<size_t>(j) * kw;
       const float eta = p_.mca_eta / (1.0f + 1.2f * static_cast<float>(j));
-      const float s = zdot.dot(w);
+      const float s = dot(zdot_, w, kw);
       delta_[j] = dw1 * delta_[j] + dw2 * s * s;
       // Sequential addition, every `interval` samples with the step scaled to match (see
       // IncSfaParams::deflation_step): dot products with the already-updated w_i (i < j)
-      // first, then one fused update. Level-1 loops only (Eigen's GEMV links malloc on the M7).
+      // first, then one fused update.
       const float eg1 = eta * p_.gamma;
       uint32_t interval = 1;
       if (p_.deflation_step > 0 && j > 0) {
@@ -188,14 +222,22 @@ Status IncSfa::update(const float* x) {
       }
       const bool deflate = j > 0 && (nd_ + j) % interval == 0;
       if (deflate)
-        for (uint32_t i = 0; i < j; ++i) g_[i] = CVecMap(w_ + static_cast<size_t>(i) * kw, kw).dot(w);
-      w = (1.5f - eta) * w - (eta * s) * zdot;
+        for (uint32_t i = 0; i < j; ++i) g_[i] = dot(w_ + static_cast<size_t>(i) * kw, w, kw);
+      const float keep = 1.5f - eta, push = eta * s;
+      for (uint32_t i = 0; i < kw; ++i) w[i] = keep * w[i] - push * zdot_[i];
       if (deflate) {
         const float eg = eg1 * static_cast<float>(interval);
-        for (uint32_t i = 0; i < j; ++i) w -= (eg * g_[i]) * CVecMap(w_ + static_cast<size_t>(i) * kw, kw);
+        for (uint32_t i = 0; i < j; ++i) {
+          const float f = eg * g_[i];
+          const float* wi = w_ + static_cast<size_t>(i) * kw;
+          for (uint32_t q = 0; q < kw; ++q) w[q] -= f * wi[q];
+        }
       }
-      const float norm = w.norm();
-      if (norm > kTiny) w /= norm;
+      for (uint32_t i = 0; i < kw; ++i)
+        if (!active_[i]) w[i] = 0.0f;
+      const float norm = std::sqrt(squared_norm(w, kw));
+      if (norm > kTiny)
+        for (uint32_t i = 0; i < kw; ++i) w[i] /= norm;
     }
   }
   std::memcpy(zprev_, z_, kw * sizeof(float));
@@ -206,13 +248,10 @@ Status IncSfa::update(const float* x) {
 void IncSfa::features(const float* x, float* y) {
   if (mean_ == nullptr || x == nullptr || y == nullptr) return;
   const uint32_t d = p_.input_dim, kw = p_.whitening_dim, k = p_.output_dim;
-  VecMap u(u_, d);
-  u = CVecMap(x, d) - CVecMap(mean_, d);
-  for (uint32_t j = 0; j < kw; ++j) {
-    CVecMap v(v_ + static_cast<size_t>(j) * d, d);
-    zdot_[j] = u.dot(v) / (lambda_[j] * std::sqrt(lambda_[j]));
-  }
-  for (uint32_t r = 0; r < k; ++r) y[r] = CVecMap(w_ + static_cast<size_t>(r) * kw, kw).dot(CVecMap(zdot_, kw));
+  for (uint32_t i = 0; i < d; ++i) u_[i] = x[i] - mean_[i];
+  for (uint32_t j = 0; j < kw; ++j)
+    zdot_[j] = active_[j] ? dot(u_, v_ + static_cast<size_t>(j) * d, d) / (lambda_[j] * std::sqrt(lambda_[j])) : 0.0f;
+  for (uint32_t r = 0; r < k; ++r) y[r] = r < rank_ ? dot(w_ + static_cast<size_t>(r) * kw, zdot_, kw) : 0.0f;
 }
 
 Status IncSfa::export_projection(Projection& out) const {
@@ -223,13 +262,16 @@ Status IncSfa::export_projection(Projection& out) const {
   if (!out.valid()) return Status(StatusCode::kOutOfMemory, "incsfa: projection spans smaller than D and k say");
   std::memcpy(out.mean.data(), mean_, d * sizeof(float));
   for (uint32_t r = 0; r < k; ++r) {
-    VecMap row(out.matrix.data() + static_cast<size_t>(r) * d, d);
-    row.setZero();
-    for (uint32_t j = 0; j < kw; ++j) {
-      const float scale = w_[static_cast<size_t>(r) * kw + j] / (lambda_[j] * std::sqrt(lambda_[j]));
-      row += scale * CVecMap(v_ + static_cast<size_t>(j) * d, d);
-    }
-    out.values[r] = delta_[r];
+    float* row = out.matrix.data() + static_cast<size_t>(r) * d;
+    std::memset(row, 0, d * sizeof(float));
+    if (r < rank_)
+      for (uint32_t j = 0; j < kw; ++j) {
+        if (!active_[j]) continue;
+        const float scale = w_[static_cast<size_t>(r) * kw + j] / (lambda_[j] * std::sqrt(lambda_[j]));
+        const float* v = v_ + static_cast<size_t>(j) * d;
+        for (uint32_t i = 0; i < d; ++i) row[i] += scale * v[i];
+      }
+    out.values[r] = r < rank_ ? delta_[r] : 0.0;
   }
   out.method = ProjectionMethod::kIncSfa;
   return Status::ok();

@@ -213,9 +213,9 @@ int main() {
   lc.head.batch = SF_LEARNER_BATCH;
   lc.replay_capacity = SF_LEARNER_REPLAY;
   sf::Arena learner_arena(g_learner_arena, sizeof(g_learner_arena));
-  sf::Pcg32 init_rng(11), rng(12);
+  sf::Pcg32 init_rng(11), rng(12), act_rng(13);
   sf::rl::SlowFeatureLearner learner;
-  st = learner.init(lc, learner_arena, init_rng, rng);
+  st = learner.init(lc, learner_arena, init_rng, rng, act_rng);
   if (!st.is_ok()) {
     semihost_write("controller: learner: ");
     semihost_write(st.message());

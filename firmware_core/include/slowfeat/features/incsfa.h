@@ -25,9 +25,22 @@
 // are at most 4; the default 5 leaves a margin for whitening error early on. (MDP's MCANode
 // default gamma = 1 is smaller than that bound.)
 //
+// Whitening rank from the measured spectrum: a CCIPCA component whose eigenvalue estimate is
+// below rank_threshold x the largest one (a direction the input does not vary in: dead ReLU
+// units, a constant code, or more components than the input has directions) is not whitened.
+// Its 1/sqrt(lambda) would blow float rounding noise up into a large, nearly constant signal,
+// which MCA takes for the slowest feature. Such components give z_j = 0, the MCA vectors
+// live in the span of the kept ones, and outputs beyond the kept rank are 0. The caller gives
+// whitening_dim as the most components it can afford (the memory); the rank in use,
+// whitening_rank(), follows the spectrum as it is learned.
+//
+// Arithmetic: plain loops in a fixed order (four partial sums per dot product), so that a
+// build without floating-point contraction (-ffp-contract=off, as firmware_core compiles this
+// file) gives the same bits on every IEEE-754 target: the host and the Cortex-M7 agree.
+//
 // Cost per sample: about 6 D K + 8 K k flops plus the deflation sum, 4 K k^2 flops when
 // applied every sample (deflation_step = 0), about 2 K k with the default amortisation.
-// Memory: arena_bytes(params) (floats: D*K + k*K + 3 D + 5 K + 3 k, plus alignment).
+// Memory: arena_bytes(params) (floats: D*K + k*K + 3 D + 5 K + 3 k, K bytes, plus alignment).
 #pragma once
 
 #include <cstddef>
@@ -60,6 +73,13 @@ struct IncSfaParams {
   // push per sample on average, at most deflation_step per application. Cost drops to
   // O(K k). 0 applies it at every sample (the textbook rule).
   float deflation_step = 0.5f;
+  // Components with lambda_j <= rank_threshold * max lambda are not whitened (see above);
+  // 0 keeps every component (the caller guarantees K <= the input's rank). The floor is not
+  // float rounding: the amnesic CCIPCA estimates of the leading components carry a few per
+  // cent of noise, whose square leaks into the components after them, so an empty direction
+  // reads 2.5e-4 .. 5.4e-4 x the largest eigenvalue on the corridor test's code (and the
+  // first real one 0.046 x): the default sits between.
+  float rank_threshold = 2e-3f;
 };
 
 class IncSfa {
@@ -91,9 +111,13 @@ class IncSfa {
   uint64_t derivative_updates() const { return nd_; }
   const float* pca_eigenvalues() const { return lambda_; }  // K CCIPCA eigenvalue estimates
   const float* deltas() const { return delta_; }             // k running slowness estimates
+  // CCIPCA components whitened at the last update (eigenvalue above the rank threshold).
+  uint32_t whitening_rank() const { return rank_; }
+  bool component_active(uint32_t j) const { return active_ && j < p_.whitening_dim && active_[j] != 0; }
 
  private:
   void amnesic(double n, float* w_old, float* w_new) const;
+  void update_rank();
 
   IncSfaParams p_{};
   uint64_t n_ = 0;
@@ -112,6 +136,8 @@ class IncSfa {
   float* g_ = nullptr;      // [k] scratch dot products
   float* delta_ = nullptr;  // [k]
   float* y_ = nullptr;      // [k] scratch
+  uint8_t* active_ = nullptr;  // [K] 1 = whitened
+  uint32_t rank_ = 0;
 };
 
 }  // namespace features

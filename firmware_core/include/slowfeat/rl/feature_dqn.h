@@ -6,8 +6,13 @@
 //
 // Training as the main DQN (SPEC section 3): Huber loss on the taken action's Q against
 // r + gamma * (1 - terminated) * max_a' Q_target(s', a'), gradient-norm clipping, Adam, a hard
-// target copy every target_update_every gradient steps. Built from the nn layers (linear,
-// ReLU, Huber, Adam); all memory from one Arena at init; train_batch() allocates nothing.
+// target copy every target_update_every gradient steps. All memory from one Arena at init;
+// train_batch() allocates nothing.
+//
+// Arithmetic: its own small fixed-order loops (not the nn GEMM, whose host build is AVX-512
+// with a blocking of its own), no libm beyond sqrt, and compiled without floating-point
+// contraction, so that the head computes the same bits on the host and on the Cortex-M7 (the
+// hardware-in-the-loop run checks it: docs/controller.md).
 #pragma once
 
 #include <cstddef>
@@ -16,7 +21,6 @@
 #include "slowfeat/core/arena.h"
 #include "slowfeat/core/rng.h"
 #include "slowfeat/core/status.h"
-#include "slowfeat/nn/gemm.h"
 #include "slowfeat/nn/optim.h"
 
 namespace sf {
@@ -58,8 +62,12 @@ class FeatureDqn {
 
   uint64_t grad_steps() const { return steps_; }
   float last_loss() const { return last_loss_; }
+  float last_grad_norm() const { return last_norm_; }  // before clipping
   const FeatureDqnConfig& config() const { return c_; }
   const float* online() const { return online_; }
+  // Replaces the online (and target) weights by param_floats() values: a trained head loaded
+  // for evaluation. kInvalidArgument before init() or for a null pointer; NaN/Inf: kNumerical.
+  Status load_online(const float* params);
 
  private:
   // Forward of n rows through `params`; leaves the hidden layer in h1_ (when H > 0), Q in q.
@@ -78,9 +86,10 @@ class FeatureDqn {
   float* dh1_ = nullptr;  // [B][H]
   float* pred_ = nullptr; // [B]
   float* y_ = nullptr;    // [B]
-  nn::GemmScratch gemm_;
   uint64_t steps_ = 0;
+  double beta1_pow_ = 1.0, beta2_pow_ = 1.0;  // Adam's beta^t
   float last_loss_ = 0.0f;
+  float last_norm_ = 0.0f;
 };
 
 }  // namespace rl
