@@ -10,6 +10,7 @@
 #include <string>
 
 #include "commands.h"
+#include "slowfeat/controller/controller_run.h"
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/train_config.h"
@@ -121,7 +122,7 @@ void evaluate_run_dir(const EvaluateOptions& o) {
   if (!o.test_results_given) effective.test_results = config.evaluation.test_results;
   if (!o.epsilon_given) effective.epsilon = config.dqn.eval_epsilon;
   const experiment::ProtocolSettings settings = protocol_of(effective);
-  const experiment::RunPolicies policies = experiment::run_policies(dir, settings.batch);
+  const experiment::RunPolicies policies = experiment::policies_of_run(dir, settings.batch);
   host::ProgressLine progress(stderr);
   const experiment::RunEvaluation ev = experiment::evaluate_run(dir, settings, policies.factory, &progress);
   progress.finish();

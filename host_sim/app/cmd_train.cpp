@@ -1,7 +1,7 @@
 // `slowfeat train`: the training stage (experiment/trainer.h) on the command line.
 //   slowfeat train --task primary|secondary --out RUN_DIR [--episodes 2000] [--configs N | --fresh]
 //                  [--seed S] [--config run.json] [--threads 1|2] [--checkpoint-every K]
-//                  [--resume-every R] [--transfer none|full|pca|sfa|incsfa --source SOURCE_RUN
+//                  [--resume-every R] [--transfer none|full|pca|sfa|incsfa|controller --source SOURCE_RUN
 //                  [--projection DIR]] [--set key=value ...] [--list-settings]
 // Settings resolve as: defaults <- --config file <- flags <- --set. Running the same command
 // again on RUN_DIR resumes it (or says it is complete); a RUN_DIR holding another
@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "signals.h"
+#include "slowfeat/controller/controller_run.h"
 #include "slowfeat/experiment/trainer.h"
 #include "slowfeat/host/files.h"
 
@@ -87,7 +88,7 @@ void run(const TrainOptions& o, ExitStatus& exit) {
   hooks.stop = &install_stop_signals();
   hooks.progress = &progress;
   hooks.log = [&](const std::string& m) { progress.message("train: " + m); };
-  const experiment::TrainOutcome r = experiment::train(config, dir, hooks);
+  const experiment::TrainOutcome r = experiment::train_run(config, dir, hooks);
   progress.finish();
   if (r.already_complete) {
     std::printf("train: %s is complete (%u episodes); nothing to do. Next: slowfeat evaluate %s\n", o.out.c_str(),
@@ -95,8 +96,12 @@ void run(const TrainOptions& o, ExitStatus& exit) {
     return;
   }
   if (r.interrupted) {
-    std::printf("train: interrupted after episode %u of %u; state saved in %s/state. Run the same command to continue.\n",
-                r.episodes_done, config.episodes, o.out.c_str());
+    if (config.transfer.mode == "controller")
+      std::printf("train: interrupted after episode %u of %u; the same command runs it again from episode 0.\n",
+                  r.episodes_done, config.episodes);
+    else
+      std::printf("train: interrupted after episode %u of %u; state saved in %s/state. Run the same command to continue.\n",
+                  r.episodes_done, config.episodes, o.out.c_str());
     exit.code = stop_signal_exit_code();
     return;
   }
@@ -124,7 +129,7 @@ void add_train_command(CLI::App& app, ExitStatus& exit) {
   cmd->add_option("--threads", o->threads, "threads of one train step, 1 or 2 (results depend on it)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "episodes between model checkpoints (default 500)");
   cmd->add_option("--resume-every", o->resume_every, "episodes between resume states (default 100)");
-  cmd->add_option("--transfer", o->transfer, "none | full | pca | sfa | incsfa (SPEC section 5)");
+  cmd->add_option("--transfer", o->transfer, "none | full | pca | sfa | incsfa | controller (SPEC section 5)");
   cmd->add_option("--source", o->source, "source run directory (its best checkpoint) or model file, for --transfer");
   cmd->add_option("--projection", o->projection, "projection.sfb or `features fit` directory, for pca/sfa/incsfa");
   cmd->add_option("--set", o->sets, "override any setting: key=value (see --list-settings)");

@@ -81,10 +81,31 @@ Settings settings_of(TrainConfig& c, const std::string& p) {
   s.add(p + "evaluation.validation_configs", &e.validation_configs, 1, 100000, "configurations per validation result");
   s.add(p + "evaluation.test_configs", &e.test_configs, 1, 100000, "configurations per test result");
   TransferSettings& t = c.transfer;
-  s.add(p + "transfer.mode", &t.mode, {"none", "full", "pca", "sfa", "incsfa"},
-        "features of a frozen source network concatenated to the hidden layer");
+  s.add(p + "transfer.mode", &t.mode, {"none", "full", "pca", "sfa", "incsfa", "controller"},
+        "features of a frozen source network concatenated to the hidden layer; controller: the board's learner");
   s.add(p + "transfer.source", &t.source, {}, "source run directory (its best checkpoint) or model file");
   s.add(p + "transfer.projection", &t.projection, {}, "projection.sfb (or its directory) for pca, sfa, incsfa");
+  ControllerSettings& k = c.controller;
+  s.add(p + "controller.k", &k.k, 1, 1024, "controller: slow features (IncSFA outputs, the head's inputs)");
+  s.add(p + "controller.whitening", &k.whitening, 1, 4096,
+        "controller: most IncSFA whitening components (trimmed to the measured rank)");
+  s.add(p + "controller.hidden", &k.hidden, 0, 4096, "controller: head hidden units (0 = linear head)");
+  s.add(p + "controller.replay", &k.replay, 0, 10000000,
+        "controller: transition ring; 0 = as many as controller.learner_arena_bytes holds");
+  s.add(p + "controller.learner_arena_bytes", &k.learner_arena_bytes, 4096, 1u << 30,
+        "controller: the learner's RAM on the board (sizes the ring when controller.replay = 0)");
+  s.add(p + "controller.batch", &k.batch, 1, 4096, "controller: transitions per head gradient step");
+  s.add(p + "controller.train_every", &k.train_every, 1, 1000, "controller: environment steps per gradient step");
+  s.add(p + "controller.learning_starts", &k.learning_starts, 1, 100000000,
+        "controller: environment steps before the first feature snapshot and gradient step");
+  s.add(p + "controller.snapshot_every", &k.snapshot_every, 1, 100000000,
+        "controller: environment steps between refreshes of the feature map");
+  s.add(p + "controller.target_update_every", &k.target_update_every, 1, 100000000,
+        "controller: head gradient steps per target copy");
+  s.add(p + "controller.calibration_frames", &k.calibration_frames, 1, 100000,
+        "controller: recorded frames per task to quantise a float source");
+  s.add(p + "controller.calibration_seed", &k.calibration_seed, 0, UINT64_MAX,
+        "controller: seed of the calibration recording");
   return s;
 }
 
@@ -102,6 +123,13 @@ void validate(const TrainConfig& c, const std::string& what) {
     throw std::invalid_argument(what + ": transfer.mode " + t.mode + " needs transfer.source (--source SOURCE_RUN)");
   if (t.mode == "full" && !t.projection.empty())
     throw std::invalid_argument(what + ": transfer.mode full uses the hidden layer itself: no transfer.projection");
+  if (t.mode == "controller" && !t.projection.empty())
+    throw std::invalid_argument(what + ": transfer.mode controller learns its projection online: no transfer.projection");
+  if (t.mode == "controller" && c.controller.k > c.controller.whitening)
+    throw std::invalid_argument(what + ": controller.k (" + std::to_string(c.controller.k) +
+                                ") exceeds controller.whitening (" + std::to_string(c.controller.whitening) + ")");
+  if (t.mode == "controller" && c.controller.replay != 0 && c.controller.replay < c.controller.batch)
+    throw std::invalid_argument(what + ": controller.replay is smaller than controller.batch");
   if ((t.mode == "pca" || t.mode == "sfa" || t.mode == "incsfa") && t.projection.empty())
     throw std::invalid_argument(what + ": transfer.mode " + t.mode +
                                 " needs transfer.projection (--projection DIR from `slowfeat features fit`)");
@@ -123,6 +151,10 @@ TrainConfig train_config_from_json(const nlohmann::json& value, const std::strin
 nlohmann::json identity_of(const nlohmann::json& resolved) {
   nlohmann::json id = resolved;
   id.erase("evaluation");
+  // The controller.* settings decide only what a controller run computes (runs written before
+  // they existed have none).
+  if (!(id.contains("transfer") && id["transfer"].is_object() && id["transfer"].value("mode", "") == "controller"))
+    id.erase("controller");
   // Runs written before dqn.precision existed are fp32 runs: absent and "fp32" are one job.
   // Likewise runs written before dqn.target_tau / dqn.reward_scale existed used hard copies and
   // unscaled rewards.

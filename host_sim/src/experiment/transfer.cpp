@@ -48,6 +48,8 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
   TransferInputs t;
   t.mode = s.mode;
   if (s.mode == "none") return t;
+  if (s.mode == "controller")
+    throw std::logic_error("resolve_transfer: mode controller is resolved by controller/controller_run.h");
   t.source_model = resolve_source_model(s.source);
   t.source_crc = host::file_crc32(t.source_model);
   const host::CnnModel m = host::read_cnn_model(t.source_model);
@@ -69,8 +71,10 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
 }
 
 nlohmann::json to_json(const TransferInputs& t) {
-  return {{"mode", t.mode}, {"source_model", t.source_model}, {"source_crc", t.source_crc},
-          {"projection", t.projection}, {"projection_crc", t.projection_crc}, {"k", t.k}};
+  nlohmann::json j = {{"mode", t.mode}, {"source_model", t.source_model}, {"source_crc", t.source_crc},
+                      {"projection", t.projection}, {"projection_crc", t.projection_crc}, {"k", t.k}};
+  if (!t.backbone.empty()) j["backbone"] = {{"file", t.backbone}, {"crc", t.backbone_crc}};
+  return j;
 }
 
 TransferInputs transfer_inputs_from_json(const nlohmann::json& j) {
@@ -81,19 +85,27 @@ TransferInputs transfer_inputs_from_json(const nlohmann::json& j) {
   t.projection = j.at("projection").get<std::string>();
   t.projection_crc = j.at("projection_crc").get<uint32_t>();
   t.k = j.at("k").get<uint32_t>();
+  if (j.contains("backbone")) {
+    t.backbone = j["backbone"].at("file").get<std::string>();
+    t.backbone_crc = j["backbone"].at("crc").get<uint32_t>();
+  }
   return t;
 }
 
 void check_unchanged(const TransferInputs& t, const std::string& what) {
   if (t.mode == "none") return;
-  if (host::file_crc32(t.source_model) != t.source_crc)
+  // A controller run computes with its int8 backbone alone (checked below), quantised once.
+  if (t.mode != "controller" && host::file_crc32(t.source_model) != t.source_crc)
     throw std::runtime_error(what + ": the source model " + t.source_model + " changed since this run started");
   if (!t.projection.empty() && host::file_crc32(t.projection) != t.projection_crc)
     throw std::runtime_error(what + ": the projection " + t.projection + " changed since this run started");
+  if (!t.backbone.empty() && host::file_crc32(t.backbone) != t.backbone_crc)
+    throw std::runtime_error(what + ": the int8 backbone " + t.backbone + " changed since this run started");
 }
 
 std::unique_ptr<SourceFeatures> make_source_features(const TransferInputs& t, uint32_t max_batch) {
   if (t.mode == "none") return nullptr;
+  if (t.mode == "controller") throw std::logic_error("make_source_features: a controller run has no source features");
   return std::make_unique<SourceFeatures>(t.source_model, t.projection, max_batch);
 }
 

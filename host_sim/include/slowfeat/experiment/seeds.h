@@ -19,6 +19,7 @@ enum class Purpose : uint64_t {
   kValidation = 5,     // evaluation result seeds on the validation set
   kTest = 6,           // evaluation result seeds on the test set
   kEvalEpisode = 7,    // per-configuration stream inside one evaluation result
+  kActing = 8,         // exploration of the controller mode (its replay sampling is kAgent)
 };
 
 // splitmix64-style mix of (seed, purpose, index).

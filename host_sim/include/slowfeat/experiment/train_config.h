@@ -24,11 +24,31 @@ struct EvaluationSettings {
   uint32_t test_configs = 100;
 };
 
-// SPEC section 5: what the new network receives beside its own hidden layer.
+// SPEC section 5: what the new network receives beside its own hidden layer (or, in mode
+// controller, what replaces the new network: docs/controller.md).
 struct TransferSettings {
-  std::string mode = "none";  // none | full | pca | sfa | incsfa
+  std::string mode = "none";  // none | full | pca | sfa | incsfa | controller
   std::string source;         // source run directory (its best checkpoint) or model file
   std::string projection;     // projection.sfb or a `features fit` directory (pca, sfa, incsfa)
+};
+
+// Transfer mode `controller` (SPEC section 5): the frozen int8 source backbone, IncSFA learning
+// online from the first step and a small float head learning from a transition ring, i.e. the
+// board's learner (rl/slow_feature_learner.h). Defaults fit the board's 256 KiB of RAM:
+// replay 0 sizes the ring to fill learner_arena_bytes (docs/controller.md has the budget).
+struct ControllerSettings {
+  uint32_t k = 16;                   // slow features
+  uint32_t whitening = 32;           // most CCIPCA components (IncSFA trims them to the measured rank)
+  uint32_t hidden = 32;              // head k -> hidden -> 9 (0: linear)
+  uint32_t replay = 0;               // ring transitions; 0 = as many as learner_arena_bytes holds
+  uint32_t learner_arena_bytes = 196608;  // the board's learner arena (with replay = 0)
+  uint32_t batch = 8;                // transitions per head gradient step
+  uint32_t train_every = 4;          // environment steps per gradient step
+  uint32_t learning_starts = 200;    // environment steps before the first snapshot / gradient step
+  uint32_t snapshot_every = 100;     // environment steps between refreshes of the feature map
+  uint32_t target_update_every = 250;  // gradient steps per target copy
+  uint32_t calibration_frames = 256; // per task, to quantise a float source (slowfeat quant record)
+  uint64_t calibration_seed = 7;
 };
 
 struct TrainConfig {
@@ -45,6 +65,7 @@ struct TrainConfig {
   rl::DqnConfig dqn = default_dqn();
   EvaluationSettings evaluation;
   TransferSettings transfer;
+  ControllerSettings controller;
 
   static rl::DqnConfig default_dqn();
 

@@ -23,6 +23,10 @@ struct TransferInputs {
   std::string projection;     // the projection file used ("" for full)
   uint32_t source_crc = 0, projection_crc = 0;
   uint32_t k = 0;
+  // Mode controller: the frozen int8 backbone (a cnn-int8 blob: the source's export, or the
+  // run's own quantisation of a float source, RUN_DIR/backbone.sfb).
+  std::string backbone;
+  uint32_t backbone_crc = 0;
 };
 
 // A source run directory resolves to its best checkpoint by validation (RUN_DIR/evaluation.json,
