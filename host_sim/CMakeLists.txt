@@ -115,3 +115,14 @@ target_include_directories(host_quant PUBLIC include)
 target_link_libraries(host_quant PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
 target_sources(slowfeat PRIVATE app/cmd_export.cpp app/cmd_quant.cpp)
 target_link_libraries(slowfeat PRIVATE host_quant)
+
+# Transfer mode `controller` (the board's learner on the host) and the hardware-in-the-loop run
+# (the twin on the host driving the controller image under QEMU): docs/controller.md.
+add_library(host_controller STATIC
+  src/controller/controller_run.cpp
+  src/controller/hil.cpp
+)
+target_include_directories(host_controller PUBLIC include)
+target_link_libraries(host_controller PUBLIC host_quant host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_link_libraries(slowfeat PRIVATE host_controller)
+target_sources(slowfeat PRIVATE app/cmd_hil.cpp)

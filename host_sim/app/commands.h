@@ -42,6 +42,7 @@ void add_analyze_command(CLI::App& app, ExitStatus& exit);
 void add_report_command(CLI::App& app, ExitStatus& exit);
 void add_export_command(CLI::App& app, ExitStatus& exit);
 void add_quant_command(CLI::App& app, ExitStatus& exit);
+void add_hil_command(CLI::App& app, ExitStatus& exit);
 
 }  // namespace app
 }  // namespace sf

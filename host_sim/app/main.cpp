@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   sf::app::add_report_command(app, exit);
   sf::app::add_export_command(app, exit);
   sf::app::add_quant_command(app, exit);
+  sf::app::add_hil_command(app, exit);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* c : app.get_subcommands([](const CLI::App*) { return true; })) known = known || c->get_name() == argv[1];

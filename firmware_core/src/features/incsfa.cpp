@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "slowfeat/core/fixed_order.h"
+
 namespace sf {
 namespace features {
 
@@ -17,19 +19,7 @@ IncSfaParams resolved(const IncSfaParams& p) {
   return q;
 }
 
-// Fixed-order kernels (incsfa.h, "Arithmetic"): four partial sums, combined as (0+1)+(2+3).
-float dot(const float* a, const float* b, uint32_t n) {
-  float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
-  uint32_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += a[i] * b[i];
-    s1 += a[i + 1] * b[i + 1];
-    s2 += a[i + 2] * b[i + 2];
-    s3 += a[i + 3] * b[i + 3];
-  }
-  for (; i < n; ++i) s0 += a[i] * b[i];
-  return (s0 + s1) + (s2 + s3);
-}
+float dot(const float* a, const float* b, uint32_t n) { return dot_fixed_order(a, b, n); }
 
 float squared_norm(const float* a, uint32_t n) { return dot(a, a, n); }
 

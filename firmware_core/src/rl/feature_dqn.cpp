@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstring>
+
+#include "slowfeat/core/fixed_order.h"
 #include <initializer_list>
 
 #include "slowfeat/nn/optim.h"
@@ -33,19 +35,7 @@ void init_uniform(float* p, size_t n, uint32_t fan_in, Pcg32& rng) {
   for (size_t i = 0; i < n; ++i) p[i] = (2.0f * rng.uniform() - 1.0f) * bound;
 }
 
-// Fixed-order kernels (feature_dqn.h, "Arithmetic"): four partial sums per dot product.
-float dot(const float* a, const float* b, uint32_t n) {
-  float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;
-  uint32_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += a[i] * b[i];
-    s1 += a[i + 1] * b[i + 1];
-    s2 += a[i + 2] * b[i + 2];
-    s3 += a[i + 3] * b[i + 3];
-  }
-  for (; i < n; ++i) s0 += a[i] * b[i];
-  return (s0 + s1) + (s2 + s3);
-}
+float dot(const float* a, const float* b, uint32_t n) { return dot_fixed_order(a, b, n); }
 
 // y[r][o] = w[o] . x[r] + b[o]; w is [out][in] (PyTorch's nn.Linear).
 void linear_forward(uint32_t rows, uint32_t in, uint32_t out, const float* x, const float* w, const float* b, float* y) {

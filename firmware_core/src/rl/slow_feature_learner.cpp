@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "slowfeat/core/blob.h"
+#include "slowfeat/core/fixed_order.h"
 
 namespace sf {
 namespace rl {
@@ -76,11 +77,16 @@ Status SlowFeatureLearner::observe(uint32_t action, float reward, const int8_t* 
   ++env_steps_;
   if (episode_end) incsfa_.end_trajectory();
   if (env_steps_ < c_.learning_starts) return Status::ok();
-  if (!has_snapshot_ || env_steps_ % c_.snapshot_every == 0) {
+  // The refresh (k x K x D multiply-adds) and a gradient step never share a step, so that the
+  // longest step is one or the other: refreshes fall one step after a multiple of
+  // snapshot_every (never a gradient step when snapshot_every is a multiple of train_every, as
+  // by default), and a step that refreshes anyway (the first snapshot) skips its gradient step.
+  const bool refresh = !has_snapshot_ || env_steps_ % c_.snapshot_every == (c_.snapshot_every > 1 ? 1u : 0u);
+  if (refresh) {
     SF_RETURN_IF_ERROR(incsfa_.export_projection(snapshot_));
     has_snapshot_ = true;
   }
-  if (env_steps_ % c_.train_every == 0 && replay_.size() >= c_.head.batch) {
+  if (!refresh && env_steps_ % c_.train_every == 0 && replay_.size() >= c_.head.batch) {
     train();
     if (trained) *trained = true;
   }
@@ -89,25 +95,15 @@ Status SlowFeatureLearner::observe(uint32_t action, float reward, const int8_t* 
 
 void SlowFeatureLearner::features(const int8_t* state, float* out) {
   // y = W (x - mean), centred once (Projection::apply centres per output row), then k dot
-  // products of D: the bulk of a gradient step's cost, 2 x batch of them per step.
+  // products of D (four chains: the FPU's latency, not one long sum): the bulk of a gradient
+  // step's cost, 2 x batch of them per step.
   if (!x_ || !state || !out || !has_snapshot_) return;
   const quant::ActQuant& q = c_.state_quant;
   const uint32_t d = c_.state_dim;
   const float* mean = snapshot_.mean.data();
   for (uint32_t i = 0; i < d; ++i) x_[i] = quant::dequantize_value(state[i], q) - mean[i];
   const float* w = snapshot_.matrix.data();
-  for (uint32_t r = 0; r < c_.head.features; ++r, w += d) {
-    float s0 = 0.0f, s1 = 0.0f, s2 = 0.0f, s3 = 0.0f;  // four chains: the FPU's latency, not one long sum
-    uint32_t i = 0;
-    for (; i + 4 <= d; i += 4) {
-      s0 += w[i] * x_[i];
-      s1 += w[i + 1] * x_[i + 1];
-      s2 += w[i + 2] * x_[i + 2];
-      s3 += w[i + 3] * x_[i + 3];
-    }
-    for (; i < d; ++i) s0 += w[i] * x_[i];
-    out[r] = (s0 + s1) + (s2 + s3);
-  }
+  for (uint32_t r = 0; r < c_.head.features; ++r, w += d) out[r] = dot_fixed_order(w, x_, d);
 }
 
 void SlowFeatureLearner::train() {

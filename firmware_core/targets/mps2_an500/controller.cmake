@@ -124,3 +124,39 @@ add_test(NAME firmware.controller.budget.detects_overrun
                  $<TARGET_FILE:controller_compact> ${PROJECT_BINARY_DIR})
 set_tests_properties(firmware.controller.budget.detects_overrun PROPERTIES FIXTURES_REQUIRED controller_compact
   PASS_REGULAR_EXPRESSION "OVER BUDGET: instructions_per_inference.*OVER BUDGET: instructions_per_learning_step.*OVER BUDGET: inference_arena_bytes")
+
+# Hardware in the loop (`slowfeat hil`, docs/controller.md): hil_main.cpp with a source
+# network's export in flash (the compact one above: the committed golden weights) and the
+# on-device learner in RAM. The host runs the twin and drives it over named pipes.
+# -DSLOWFEAT_HIL_EXPORT=DIR (a `slowfeat export ... --out DIR` of a trained source) builds
+# controller_hil_user.elf from that export: the image a user would flash.
+set(SLOWFEAT_HIL_EXPORT "" CACHE PATH "a `slowfeat export` directory to build controller_hil_user.elf from")
+set(HIL_LEARNER_ARENA 196608)  # = the controller.learner_arena_bytes default of `slowfeat train`
+function(slowfeat_hil_image name export_dir)
+  slowfeat_board_image(controller_hil_${name}
+    SOURCES hil_main.cpp ${export_dir}/policy_model.cpp
+    LIBS firmware_core
+    DEFINES SF_LEARNER_ARENA_BYTES=${HIL_LEARNER_ARENA})
+  target_include_directories(controller_hil_${name} PRIVATE ${export_dir})
+  add_dependencies(controller_hil_${name} icount_plugin)
+endfunction()
+slowfeat_hil_image(compact ${GEN}/compact)
+add_dependencies(controller_hil_compact policy_compact)
+if(SLOWFEAT_HIL_EXPORT)
+  slowfeat_hil_image(user ${SLOWFEAT_HIL_EXPORT})
+endif()
+
+# The board's actions, rewards and final head weights equal the host's controller agent step by
+# step and a `slowfeat train --transfer controller` run of the same seed and configurations
+# (tools/qemu_icount/hil_check.py, 3 short episodes); its budgets (RAM, learning step) hold.
+set(HIL_RUN ${CMAKE_CURRENT_BINARY_DIR}/controller_hil_compact_run)
+add_test(NAME firmware.controller.hil.matches_host
+         COMMAND ${SLOWFEAT_PYTHON} ${PROJECT_SOURCE_DIR}/tools/qemu_icount/hil_check.py --slowfeat ${HOST_SLOWFEAT}
+                 --image $<TARGET_FILE:controller_hil_compact> --source ${GEN}/compact/policy.sfb --out ${HIL_RUN})
+set_tests_properties(firmware.controller.hil.matches_host PROPERTIES FIXTURES_SETUP controller_hil TIMEOUT 600)
+add_test(NAME firmware.controller.hil.budget
+         COMMAND ${BUDGET_SH} --check ${BUDGETS_DIR}/budgets_hil_compact.txt --measured ${HIL_RUN}/measured.txt
+                 $<TARGET_FILE:controller_hil_compact> ${PROJECT_BINARY_DIR})
+set_tests_properties(firmware.controller.hil.budget PROPERTIES FIXTURES_REQUIRED controller_hil)
+add_test(NAME firmware.controller.hil.no_allocator_linked
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/check_no_allocator.sh $<TARGET_FILE:controller_hil_compact>)

@@ -165,15 +165,7 @@ struct Stream {
 int main() {
   char cmdline[512] = {};
   char* argv[8] = {};
-  int argc = 0;
-  if (sf::board::semihost_command_line(cmdline, sizeof(cmdline))) {
-    for (char* p = cmdline; *p && argc < 8;) {
-      while (*p == ' ') *p++ = '\0';
-      if (!*p) break;
-      argv[argc++] = p;
-      while (*p && *p != ' ') ++p;
-    }
-  }
+  const int argc = sf::board::semihost_args(cmdline, sizeof(cmdline), argv, 8);
   const char* stream_dir = nullptr;
   const char* out_path = nullptr;
   for (int i = 1; i < argc; ++i) {

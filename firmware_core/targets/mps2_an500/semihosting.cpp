@@ -66,5 +66,17 @@ void semihost_exit(int status) {
   }
 }
 
+int semihost_args(char* buffer, unsigned capacity, char** argv, int max_args) {
+  int argc = 0;
+  if (!semihost_command_line(buffer, capacity)) return 0;
+  for (char* p = buffer; *p && argc < max_args;) {
+    while (*p == ' ') *p++ = '\0';
+    if (!*p) break;
+    argv[argc++] = p;
+    while (*p && *p != ' ') ++p;
+  }
+  return argc;
+}
+
 }  // namespace board
 }  // namespace sf

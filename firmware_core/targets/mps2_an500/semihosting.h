@@ -21,6 +21,9 @@ int semihost_close(int handle);
 // The command line QEMU passes (-semihosting-config ...,arg=A,arg=B: "A B"), NUL-terminated
 // into `buffer`; false if there is none or it does not fit.
 bool semihost_command_line(char* buffer, unsigned capacity);
+// The command line split at spaces into argv (pointers into `buffer`, which the words are
+// written to); returns argc (0 without a command line), at most max_args.
+int semihost_args(char* buffer, unsigned capacity, char** argv, int max_args);
 
 }  // namespace board
 }  // namespace sf

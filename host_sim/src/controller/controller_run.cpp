@@ -248,7 +248,6 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
   validate(config, "settings");
   TrainConfig absolute = config;
   absolute.transfer = absolute_paths(config.transfer);
-  const sim::Task task = config.task_enum();
   const nlohmann::json resolved = to_json(absolute);
 
   dir.create_and_lock();
@@ -274,14 +273,8 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
   const quant::QuantPolicy& bp = backbone.policy();
   const rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
 
-  const sim::ConfigSets sets = sim::sample_config_sets(task, config.config_seed, config.configs,
-                                                       config.evaluation.validation_configs,
-                                                       config.evaluation.test_configs);
-  host::make_directories(dir.file("configs"));
-  if (!sets.train.empty() && !dir.exists("configs/train.json")) host::save_configs(dir.file("configs/train.json"), task, sets.train);
-  if (!dir.exists("configs/validation.json")) host::save_configs(dir.file("configs/validation.json"), task, sets.validation);
-  if (!dir.exists("configs/test.json")) host::save_configs(dir.file("configs/test.json"), task, sets.test);
-  const TrainingEpisodes episodes(task, config.seed, &sets);
+  const sim::ConfigSets sets = config_sets_of(config, &dir);
+  const TrainingEpisodes episodes(config.task_enum(), config.seed, &sets);
 
   // No resume state: whatever an interrupted invocation left is recomputed from episode 0.
   for (const CheckpointFile& c : dir.checkpoints()) fs::remove(c.path);

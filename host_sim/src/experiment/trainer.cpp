@@ -111,14 +111,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   }
   dir.remove_temporaries();
 
-  const sim::ConfigSets sets = sim::sample_config_sets(task, config.config_seed, config.configs,
-                                                       config.evaluation.validation_configs,
-                                                       config.evaluation.test_configs);
-  host::make_directories(dir.file("configs"));
-  if (!sets.train.empty() && !dir.exists("configs/train.json"))
-    host::save_configs(dir.file("configs/train.json"), task, sets.train);
-  if (!dir.exists("configs/validation.json")) host::save_configs(dir.file("configs/validation.json"), task, sets.validation);
-  if (!dir.exists("configs/test.json")) host::save_configs(dir.file("configs/test.json"), task, sets.test);
+  const sim::ConfigSets sets = config_sets_of(config, &dir);
   const TrainingEpisodes source(task, config.seed, &sets);
 
   // The learner: every byte from one arena.

@@ -1,6 +1,8 @@
 #include "slowfeat/experiment/training_episodes.h"
 
 #include "slowfeat/experiment/seeds.h"
+#include "slowfeat/host/config_files.h"
+#include "slowfeat/host/files.h"
 
 namespace sf {
 namespace experiment {
@@ -12,6 +14,19 @@ bool same_layout(const sim::Config& a, const sim::Config& b) {
 }
 
 }  // namespace
+
+sim::ConfigSets config_sets_of(const TrainConfig& c, const RunDir* dir) {
+  const sim::Task task = c.task_enum();
+  const sim::ConfigSets sets = sim::sample_config_sets(task, c.config_seed, c.configs, c.evaluation.validation_configs,
+                                                       c.evaluation.test_configs);
+  if (!dir) return sets;
+  host::make_directories(dir->file("configs"));
+  if (!sets.train.empty() && !dir->exists("configs/train.json"))
+    host::save_configs(dir->file("configs/train.json"), task, sets.train);
+  if (!dir->exists("configs/validation.json")) host::save_configs(dir->file("configs/validation.json"), task, sets.validation);
+  if (!dir->exists("configs/test.json")) host::save_configs(dir->file("configs/test.json"), task, sets.test);
+  return sets;
+}
 
 TrainingEpisodes::TrainingEpisodes(sim::Task task, uint64_t seed, const sim::ConfigSets* sets)
     : task_(task), seed_(seed), sets_(sets) {}

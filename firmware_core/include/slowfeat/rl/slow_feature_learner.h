@@ -7,7 +7,8 @@
 // as in replay.h), not as features: IncSFA keeps changing while it runs, so features are
 // computed when a batch is sampled, through a snapshot of the IncSFA map (a k x D Projection
 // refreshed every snapshot_every steps, so a batch costs k*D MACs per state instead of
-// IncSFA's D*K + K*k). Gradient steps start once the first snapshot exists.
+// IncSFA's D*K + K*k). Gradient steps start once the first snapshot exists; a refresh and a
+// gradient step never share a step (the longest step is the board's budget).
 //
 // Per environment step: one IncSFA update, the transition stored, and on schedule one head
 // gradient step (batch sampled uniformly, features of s and s', head forward/backward, Adam).

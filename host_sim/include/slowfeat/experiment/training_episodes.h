@@ -15,6 +15,8 @@
 
 #include <cstdint>
 
+#include "slowfeat/experiment/run_dir.h"
+#include "slowfeat/experiment/train_config.h"
 #include "slowfeat/sim/config.h"
 #include "slowfeat/sim/config_sampler.h"
 
@@ -26,6 +28,10 @@ struct TrainingEpisode {
   int64_t index = -1;  // in the training set; -1: a fresh configuration
   uint64_t env_seed = 0;
 };
+
+// The task's configuration sets of a run (train, validation, test: config_seed, configs,
+// evaluation.*); with a run directory they are also saved as RUN_DIR/configs/*.json (once).
+sim::ConfigSets config_sets_of(const TrainConfig& c, const RunDir* dir);
 
 class TrainingEpisodes {
  public:
