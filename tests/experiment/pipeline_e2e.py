@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 SLOWFEAT, PROFILE, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
-MODES = ["none", "full", "pca", "sfa", "incsfa"]
+MODES = ["none", "full", "pca", "sfa", "incsfa", "controller"]
 
 
 def check(cond, msg):
@@ -62,7 +62,7 @@ a = os.path.join(WORK, "a")
 t0 = time.time()
 r = run(RUN + ["--out", a])
 check(r.returncode == 0, "run failed:\n" + r.stdout[-3000:] + r.stderr[-3000:])
-check("all 18 jobs done" in r.stdout, "job count: " + r.stdout[-500:])
+check("all 20 jobs done" in r.stdout, "job count: " + r.stdout[-500:])
 print(f"uninterrupted run: {time.time() - t0:.1f} s")
 report = open(os.path.join(a, "report.md")).read()
 for m in MODES:

@@ -110,8 +110,8 @@ TEST(Plan, JobsFollowTheirDependencies) {
   const std::vector<Job> jobs = plan_jobs(p, "/root");
   std::map<std::string, const Job*> by_id;
   for (const Job& j : jobs) by_id[j.id] = &j;
-  // 1 source + evaluation + collect + 3 fits + 5 modes x 4 N x 3 seeds x (train + evaluate) + analyze + report.
-  EXPECT_EQ(jobs.size(), 6u + 5 * 4 * 3 * 2 + 2);
+  // 1 source + evaluation + collect + 3 fits + 6 modes x 4 N x 3 seeds x (train + evaluate) + analyze + report.
+  EXPECT_EQ(jobs.size(), 6u + 6 * 4 * 3 * 2 + 2);
   std::set<std::string> before;
   for (const Job& j : jobs) {
     for (const std::string& d : j.deps) {
@@ -123,6 +123,9 @@ TEST(Plan, JobsFollowTheirDependencies) {
   EXPECT_TRUE(by_id["train-none-N20-s1"]->deps.empty());  // no transfer: starts at once
   EXPECT_EQ(by_id["train-full-N50-s2"]->deps, std::vector<std::string>{"evaluate-source"});
   EXPECT_EQ(by_id["train-sfa-N200-s3"]->deps, std::vector<std::string>{"fit-sfa"});
+  EXPECT_EQ(by_id["train-controller-N50-s1"]->deps, std::vector<std::string>{"evaluate-source"});
+  EXPECT_NE(command_line("/bin/slowfeat", *by_id["train-controller-N50-s1"]).find("--transfer controller --source /root/source"),
+            std::string::npos);
   const std::vector<std::string>& a = by_id["analyze"]->deps;
   EXPECT_NE(std::find(a.begin(), a.end(), "evaluate-incsfa-N200-s3"), a.end());
   EXPECT_EQ(target_name("sfa", 50, 2), "sfa-N50-s2");

@@ -321,6 +321,38 @@ nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
   const nn::CnnShape src = p.source.shape();
   nlohmann::json out = nlohmann::json::array();
   for (const std::string& mode : p.mode_list()) {
+    if (mode == "controller") {
+      // The on-device learner's costs, as its runs recorded them (train_summary.json "controller",
+      // controller/controller_run.h): the first finished controller run of the grid.
+      nlohmann::json c;
+      std::error_code ec;
+      if (fs::is_directory(root + "/targets", ec))
+        for (const fs::directory_entry& e : fs::directory_iterator(root + "/targets"))
+          if (e.path().filename().string().rfind("controller-", 0) == 0 && fs::exists(e.path() / "train_summary.json")) {
+            const nlohmann::json t = read_json_file((e.path() / "train_summary.json").string());
+            if (t.contains("controller")) {
+              c = t["controller"];
+              break;
+            }
+          }
+      const nn::CnnShape none = p.target.shape();
+      nlohmann::json row = {{"mode", mode}, {"k", p.target.controller.k}, {"network_params", 0},
+                            {"train_every", p.target.controller.train_every},
+                            {"none_network_params", none.param_count()}};
+      if (!c.is_null()) {
+        row["last_layer_inputs"] = p.target.controller.k;
+        row["last_layer_params"] = c["head_params"];
+        row["last_layer_bytes_f32"] = 4 * c["head_params"].get<uint64_t>();
+        row["last_layer_macs"] = c["gradient_step_macs"];
+        row["transfer_map_params"] = c["incsfa_state_floats"];
+        row["transfer_map_bytes_f32"] = 4 * c["incsfa_state_floats"].get<uint64_t>();
+        row["transfer_map_macs"] = c["incsfa_macs_per_step"];
+        row["frozen_source_macs"] = c["backbone_macs"];
+        row["controller"] = c;
+      }
+      out.push_back(row);
+      continue;
+    }
     const uint32_t k = mode == "none" ? 0 : mode == "full" ? src.hidden : p.k;
     const nn::CnnShape target = nn::with_extra(p.target.shape(), k);
     const uint64_t head = static_cast<uint64_t>(target.actions) * target.head_in();
@@ -339,7 +371,6 @@ nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
                    {"frozen_source_macs", source_macs},
                    {"network_params", target.param_count()}});
   }
-  (void)root;
   return out;
 }
 

@@ -69,7 +69,8 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
         Job t{"train-" + name, "train",
               {"train", "--config", root + "/settings/target.json", "--configs", std::to_string(n), "--seed",
                std::to_string(seed), "--transfer", mode},
-              {}, dir, static_cast<double>(p.target.episodes), {dir + "/train_summary.json"}};
+              {}, dir, static_cast<double>(p.target.episodes) * (mode == "controller" ? 0.1 : 1.0),
+              {dir + "/train_summary.json"}};
         if (mode != "none") {
           t.args.insert(t.args.end(), {"--source", src});
           t.deps = source_deps;

@@ -70,7 +70,7 @@ Settings settings_of(ExperimentProfile& p) {
   s.append(settings_of(p.target, "target."));
   s.add("collect.episodes", &p.collect_episodes, 1, 100000, "episodes of the activation dataset");
   s.add("features.k", &p.k, 1, 4096, "transferred PCA / SFA / IncSFA components");
-  s.add("grid.modes", &p.modes, {}, "transfer modes, comma-separated (none, full, pca, sfa, incsfa)");
+  s.add("grid.modes", &p.modes, {}, "transfer modes, comma-separated (none, full, pca, sfa, incsfa, controller)");
   s.add("grid.configs", &p.configs, {}, "training-set sizes N of the secondary task, comma-separated");
   s.add("grid.seeds", &p.seeds, 1, 1000, "training seeds per (mode, N)");
   s.add("grid.first_seed", &p.first_seed, 0, 1000000000, "the first of them (seeds first_seed .. first_seed + seeds - 1)");
@@ -87,8 +87,8 @@ void validate(const ExperimentProfile& p, const std::string& what) {
   const std::vector<std::string> modes = p.mode_list();
   if (modes.empty()) throw std::invalid_argument(what + ": grid.modes is empty");
   for (const std::string& m : modes)
-    if (m != "none" && m != "full" && m != "pca" && m != "sfa" && m != "incsfa")
-      throw std::invalid_argument(what + ": grid.modes: unknown mode '" + m + "' (none, full, pca, sfa, incsfa)");
+    if (m != "none" && m != "full" && m != "pca" && m != "sfa" && m != "incsfa" && m != "controller")
+      throw std::invalid_argument(what + ": grid.modes: unknown mode '" + m + "' (none, full, pca, sfa, incsfa, controller)");
   std::vector<uint32_t> n;
   try {
     n = p.config_list();

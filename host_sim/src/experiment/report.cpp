@@ -60,6 +60,45 @@ bool run_plot(const std::string& root, std::string* error) {
   return run_plot_script("report_figures.py", {root}, error);
 }
 
+
+// The controller mode's resources (analysis.json "resources", from its runs' train_summary.json)
+// beside the measured Cortex-M7 figures of models/controller_m7.json (slowfeat hil).
+std::string controller_resources_markdown(const nlohmann::json& r) {
+  std::ostringstream md;
+  md << "\n### The on-device learner (mode controller)\n\n";
+  if (!r.contains("controller")) {
+    md << "No finished controller run in this root yet.\n";
+    return md.str();
+  }
+  const nlohmann::json& c = r["controller"];
+  const double none = r["none_network_params"].get<double>();
+  const uint64_t learn = c["learnable_params"].get<uint64_t>();
+  md << "No new network: the frozen int8 source backbone (" << c["backbone_macs"] << " MACs per frame, "
+     << c["backbone_weight_bytes"] << " bytes of int8 weights in flash), IncSFA learning online (k = " << r["k"]
+     << ") and a float head trained from a ring of " << c["ring_transitions"] << " transitions.\n\n"
+     << "| quantity | value |\n| --- | --- |\n"
+     << "| learnable parameters | " << learn << " = head " << c["head_params"] << " (gradient) + IncSFA state "
+     << c["incsfa_state_floats"] << " (online); " << fmt(100.0 * learn / none, 2) << " % of the none mode's network ("
+     << r["none_network_params"] << "); the head alone " << fmt(100.0 * c["head_params"].get<double>() / none, 3)
+     << " % |\n"
+     << "| RAM of the learner on the board | " << c["ram_bytes"] << " bytes = learner arena " << c["learner_arena_bytes"]
+     << " + int8 inference arena " << c["inference_arena_bytes"] << " + frame " << c["frame_bytes"]
+     << " (target: all learner state in 262,144) |\n"
+     << "| MACs per step | " << c["macs_per_step"] << " (backbone " << c["backbone_macs"] << ", IncSFA "
+     << c["incsfa_macs_per_step"] << ", a gradient step of " << c["gradient_step_macs"] << " every " << r["train_every"]
+     << " steps) |\n";
+  const std::string m7 = std::string(SLOWFEAT_SOURCE_DIR) + "/models/controller_m7.json";
+  if (fs::exists(m7)) {
+    const nlohmann::json j = read_json_file(m7);
+    for (const auto& [name, b] : j["backbones"].items())
+      md << "| M7 instructions per step, " << name << " backbone (measured, `slowfeat hil`) | learning step "
+         << b["learning_step_max"] << " = " << fmt(b["learning_step_max"].get<double>() / 600e3, 2)
+         << " ms at 600 MHz; whole step (inference + learning) mean " << b["step_mean"] << ", worst " << b["step_max"]
+         << " = " << fmt(600e6 / b["step_max"].get<double>(), 0) << " Hz control rate |\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector<std::string>& modes,
@@ -344,10 +383,17 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
         "(projection; the frozen source network's forward runs for every mode but none).\n\n"
      << "| mode | k | last layer params | bytes (f32) | MACs | transfer map params | bytes (f32) | map MACs | frozen "
         "source MACs |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-  for (const nlohmann::json& r : a0["resources"])
+  const nlohmann::json* controller = nullptr;
+  for (const nlohmann::json& r : a0["resources"]) {
+    if (r["mode"] == "controller") {
+      controller = &r;
+      continue;
+    }
     md << "| " << r["mode"].get<std::string>() << " | " << r["k"] << " | " << r["last_layer_params"] << " | "
        << r["last_layer_bytes_f32"] << " | " << r["last_layer_macs"] << " | " << r["transfer_map_params"] << " | "
        << r["transfer_map_bytes_f32"] << " | " << r["transfer_map_macs"] << " | " << r["frozen_source_macs"] << " |\n";
+  }
+  if (controller) md << controller_resources_markdown(*controller);
 
   // Where we agree with the paper and where we do not, from the numbers above.
   md << "\n## Our results against the paper's\n\n";

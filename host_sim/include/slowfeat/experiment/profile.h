@@ -27,7 +27,7 @@ struct ExperimentProfile {
   TrainConfig target;              // the secondary task; configs, seed and transfer per job
   uint32_t collect_episodes = 100; // SPEC section 4
   uint32_t k = 100;                // transferred PCA / SFA / IncSFA features
-  std::string modes = "none,full,pca,sfa,incsfa";
+  std::string modes = "none,full,pca,sfa,incsfa,controller";  // controller: docs/controller.md
   std::string configs = "20,50,100,200";  // N of the secondary task's training sets
   uint32_t seeds = 3;              // training seeds of every (mode, N): first_seed, first_seed + 1, ...
   uint32_t first_seed = 1;         // (run other seeds on another machine, merge with slowfeat report)
