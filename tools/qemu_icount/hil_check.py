@@ -9,7 +9,9 @@ image under QEMU, driven by `slowfeat hil`, must compute what the host computes.
 2. `slowfeat train --transfer controller` runs the same episodes, seed and settings on the host
    alone: its final checkpoint must equal the board's policy byte for byte, and its per-episode
    steps and returns must equal the HIL run's;
-3. the control: a train run with another seed must differ (the comparison can fail);
+3. the controls: a train run with another seed must differ (the comparison can fail), and the
+   image refuses a --source other than the export it was built from (another calibration of
+   the same weights, --weights);
 4. DIR/measured.txt for tools/budget.sh: instructions per learning step (the "learn" region of
    steps with a head gradient step, i.e. IncSFA update + store + batch + Adam + acting),
    instructions per step (backbone + learning, max), stack high-water, RAM total.
@@ -46,6 +48,7 @@ def main():
     ap.add_argument("--image", required=True)
     ap.add_argument("--source", required=True)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--weights", required=True, help="the float weights the image's export was made from")
     a = ap.parse_args()
     shutil.rmtree(a.out, ignore_errors=True)
     os.makedirs(a.out)
@@ -57,6 +60,15 @@ def main():
         if run([a.slowfeat, "train", "--transfer", "controller", "--source", a.source, "--seed", seed, "--out", d,
                 "--checkpoint-every", str(EPISODES)] + COMMON) != 0:
             failures.append(f"slowfeat train ({d}) failed")
+    # Another quantisation of the same weights: the board must refuse it, naming both CRCs.
+    other_export = os.path.join(a.out, "other_export")
+    if run([a.slowfeat, "export", a.weights, "--quantize", "int8", "--seed", "3", "--out", other_export]) != 0:
+        failures.append("slowfeat export for the control failed")
+    else:
+        p = subprocess.run([a.slowfeat, "hil", "--image", a.image, "--source", os.path.join(other_export, "policy.sfb"),
+                            "--no-icount", "--out", os.path.join(a.out, "hil_other")] + COMMON, capture_output=True, text=True)
+        if p.returncode != 1 or "runs another backbone" not in p.stderr:
+            failures.append(f"control: hil with another backbone: exit {p.returncode}: {p.stderr.strip()[-500:]}")
     if failures:
         print("\n".join("FAIL: " + f for f in failures))
         return 1

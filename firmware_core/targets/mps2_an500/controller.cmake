@@ -152,7 +152,8 @@ endif()
 set(HIL_RUN ${CMAKE_CURRENT_BINARY_DIR}/controller_hil_compact_run)
 add_test(NAME firmware.controller.hil.matches_host
          COMMAND ${SLOWFEAT_PYTHON} ${PROJECT_SOURCE_DIR}/tools/qemu_icount/hil_check.py --slowfeat ${HOST_SLOWFEAT}
-                 --image $<TARGET_FILE:controller_hil_compact> --source ${GEN}/compact/policy.sfb --out ${HIL_RUN})
+                 --image $<TARGET_FILE:controller_hil_compact> --source ${GEN}/compact/policy.sfb
+                 --weights ${GOLDEN_COMPACT} --out ${HIL_RUN})
 set_tests_properties(firmware.controller.hil.matches_host PROPERTIES FIXTURES_SETUP controller_hil TIMEOUT 600)
 add_test(NAME firmware.controller.hil.budget
          COMMAND ${BUDGET_SH} --check ${BUDGETS_DIR}/budgets_hil_compact.txt --measured ${HIL_RUN}/measured.txt

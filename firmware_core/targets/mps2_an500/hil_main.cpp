@@ -167,7 +167,7 @@ int main() {
   if (!st.is_ok()) return fail("learner", st.message());
   uint8_t ready[17];
   ready[0] = sf::rl::kHilReady;
-  sf::rl::put_u32(ready + 1, sf_model::kBlobCrc);
+  sf::rl::put_u32(ready + 1, sf_model::kBlobId);
   sf::rl::put_u32(ready + 5, g_agent.learner().config().state_dim);
   sf::rl::put_u32(ready + 9, static_cast<uint32_t>(arena.high_water()));
   sf::rl::put_u32(ready + 13, static_cast<uint32_t>(sizeof(g_learner_arena)));

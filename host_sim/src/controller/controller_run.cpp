@@ -101,9 +101,10 @@ void reset_log(const std::string& path) { host::write_text_atomic(path, std::str
 
 }  // namespace
 
-TransferInputs resolve_controller_backbone(const TrainConfig& c, const std::string& backbone_out) {
+ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::string& backbone_out) {
   const std::string& src = c.transfer.source;
-  TransferInputs t;
+  ControllerBackbone out;
+  TransferInputs& t = out.inputs;
   t.mode = "controller";
   t.k = c.controller.k;
   std::error_code ec;
@@ -114,7 +115,8 @@ TransferInputs resolve_controller_backbone(const TrainConfig& c, const std::stri
     blob = src;
   if (!blob.empty()) {
     t.source_model = t.backbone = fs::absolute(blob).string();
-    t.source_crc = t.backbone_crc = crc_of(blob);
+    t.source_crc = t.backbone_crc = content_id_of_file(blob);
+    out.policy = host::QuantPolicyHost::read(t.backbone);
   } else {
     // A run's best checkpoint, a float model file, or a state_dict .npy directory.
     t.source_model = fs::exists(src + "/0.weight.npy", ec) ? fs::absolute(src).string() : resolve_source_model(src);
@@ -130,23 +132,26 @@ TransferInputs resolve_controller_backbone(const TrainConfig& c, const std::stri
     r.frames_per_task = c.controller.calibration_frames;
     r.seed = c.controller.calibration_seed;
     const host::Frames frames = host::record_frames(r).frames;
-    const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
-    q.write(backbone_out);
+    out.policy = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
+    out.unwritten = out.policy.blob();
     t.backbone = fs::absolute(backbone_out).string();
-    t.backbone_crc = crc_of(backbone_out);
+    t.backbone_crc = content_id(out.unwritten);
   }
-  const host::QuantPolicyHost q = host::QuantPolicyHost::read(t.backbone);
-  if (q.policy().transfer || q.policy().net.shape.extra)
-    throw std::runtime_error("transfer.source: " + t.backbone + " is a transfer policy; a controller backbone is a plain source network");
-  if (c.controller.k > q.policy().net.shape.hidden)
-    throw std::invalid_argument("controller.k = " + std::to_string(c.controller.k) + " exceeds the backbone's " +
-                                std::to_string(q.policy().net.shape.hidden) + " hidden units");
-  return t;
+  const quant::QuantPolicy& q = out.policy.policy();
+  if (q.transfer || q.net.shape.extra)
+    throw std::runtime_error("transfer.source: " + t.source_model + " is a transfer policy; a controller backbone is a plain source network");
+  // Every setting checked against the backbone before anything is written.
+  (void)controller_learner_config(c, q.net.shape.hidden, q.net.fc1.output);
+  return out;
+}
+
+void write_backbone(const ControllerBackbone& b) {
+  if (!b.unwritten.empty()) host::write_file_atomic(b.inputs.backbone, b.unwritten.data(), b.unwritten.size());
 }
 
 host::QuantPolicyHost load_backbone(const TransferInputs& t) {
   if (t.backbone.empty()) throw std::runtime_error("controller run: run.json names no int8 backbone");
-  if (crc_of(t.backbone) != t.backbone_crc)
+  if (content_id_of_file(t.backbone) != t.backbone_crc)
     throw std::runtime_error("controller run: the int8 backbone " + t.backbone + " changed since the run started");
   return host::QuantPolicyHost::read(t.backbone);
 }
@@ -250,6 +255,10 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
   absolute.transfer = absolute_paths(config.transfer);
   const nlohmann::json resolved = to_json(absolute);
 
+  // A new run checks its source and settings before it creates anything.
+  std::unique_ptr<ControllerBackbone> fresh;
+  if (!dir.has_manifest())
+    fresh = std::make_unique<ControllerBackbone>(resolve_controller_backbone(absolute, dir.file("backbone.sfb")));
   dir.create_and_lock();
   TransferInputs inputs;
   if (dir.has_manifest()) {
@@ -259,7 +268,8 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
     check_unchanged(inputs, dir.path());
   } else {
     // The backbone first (a float source is quantised into the run), then the manifest.
-    inputs = resolve_controller_backbone(absolute, dir.file("backbone.sfb"));
+    write_backbone(*fresh);
+    inputs = fresh->inputs;
     dir.write_manifest("train", resolved, {{"transfer_inputs", to_json(inputs)}});
   }
   TrainOutcome out;

@@ -339,12 +339,13 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   const std::string out = fs::absolute(o.out).string();
 
   // The backbone exactly as `slowfeat train --transfer controller` resolves it.
-  const TransferInputs inputs = resolve_controller_backbone(config, out + "/backbone.sfb");
-  const host::QuantPolicyHost backbone = load_backbone(inputs);
+  const ControllerBackbone resolved = resolve_controller_backbone(config, out + "/backbone.sfb");
+  write_backbone(resolved);
+  const TransferInputs& inputs = resolved.inputs;
+  const host::QuantPolicyHost& backbone = resolved.policy;
   const quant::QuantPolicy& bp = backbone.policy();
   const rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
-  const std::vector<uint8_t> backbone_bytes = host::read_file(inputs.backbone);
-  const uint32_t backbone_crc = crc32(backbone_bytes.data(), backbone_bytes.size());
+  const uint32_t backbone_crc = inputs.backbone_crc;  // content_id, as the export's kBlobId
 
   enable_flush_to_zero();
   HostControllerAgent host_agent(bp, lc, config.seed);
@@ -368,7 +369,7 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   const uint32_t board_arena_used = rl::get_u32(ready + 8), board_arena = rl::get_u32(ready + 12);
   if (board_crc != backbone_crc || board_d != lc.state_dim) {
     char m[256];
-    std::snprintf(m, sizeof(m), "the image runs another backbone (model CRC %08x, %u hidden units) than --source (%s: CRC %08x, %u)",
+    std::snprintf(m, sizeof(m), "the image runs another backbone (model id %08x, %u hidden units) than --source (%s: id %08x, %u)",
                   board_crc, board_d, inputs.backbone.c_str(), backbone_crc, lc.state_dim);
     board.fail(m);
   }

@@ -21,6 +21,14 @@ features::ProjectionMethod method_of(const std::string& mode) {
 
 }  // namespace
 
+uint32_t content_id(const std::vector<uint8_t>& bytes) {
+  uint32_t h = 2166136261u;
+  for (uint8_t b : bytes) h = (h ^ b) * 16777619u;
+  return h;
+}
+
+uint32_t content_id_of_file(const std::string& path) { return content_id(host::read_file(path)); }
+
 std::string resolve_source_model(const std::string& source) {
   std::error_code ec;
   if (!fs::is_directory(source, ec)) {
@@ -99,7 +107,7 @@ void check_unchanged(const TransferInputs& t, const std::string& what) {
     throw std::runtime_error(what + ": the source model " + t.source_model + " changed since this run started");
   if (!t.projection.empty() && host::file_crc32(t.projection) != t.projection_crc)
     throw std::runtime_error(what + ": the projection " + t.projection + " changed since this run started");
-  if (!t.backbone.empty() && host::file_crc32(t.backbone) != t.backbone_crc)
+  if (!t.backbone.empty() && content_id_of_file(t.backbone) != t.backbone_crc)
     throw std::runtime_error(what + ": the int8 backbone " + t.backbone + " changed since this run started");
 }
 

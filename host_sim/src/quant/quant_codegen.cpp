@@ -1,6 +1,6 @@
 #include "slowfeat/host/quant_codegen.h"
 
-#include "slowfeat/core/crc32.h"
+#include "slowfeat/experiment/transfer.h"
 
 #include <cctype>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "slowfeat/core/crc32.h"
+#include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 
 namespace sf {
@@ -134,14 +134,16 @@ void write_policy_cpp(const std::string& dir, const quant::QuantPolicy& p, const
   h += "constexpr sf::nn::CnnShape kSourceShape = " + shape_literal(src_shape) + ";  // = kNetShape without transfer\n";
   h += "constexpr size_t kWeightBytes = " + std::to_string(p.weight_bytes()) + ";  // int8 weights\n";
   h += "constexpr size_t kMacs = " + std::to_string(p.macs()) + ";  // multiply-accumulates per frame\n";
-  // The CRC-32 of the model blob with these weights (what `slowfeat export` writes as
-  // policy.sfb): a board image reports it, so the host can tell which backbone it runs.
+  // The content id (experiment/transfer.h) of the model blob with these weights (what
+  // `slowfeat export` writes as policy.sfb): a board image reports it, so the host can tell
+  // which backbone it runs.
   std::vector<uint8_t> blob(quant::policy_blob_bytes(p));
   const Result<size_t> n = quant::save_policy(p, Span<uint8_t>(blob.data(), blob.size()));
   if (!n.is_ok()) throw std::runtime_error(std::string("export: ") + n.status().message());
-  char crc[96];
-  std::snprintf(crc, sizeof(crc), "constexpr uint32_t kBlobCrc = 0x%08xu;  // CRC-32 of policy.sfb\n",
-                static_cast<unsigned>(crc32(blob.data(), n.value())));
+  blob.resize(n.value());
+  char crc[120];
+  std::snprintf(crc, sizeof(crc), "constexpr uint32_t kBlobId = 0x%08xu;  // content_id of policy.sfb (experiment/transfer.h)\n",
+                static_cast<unsigned>(experiment::content_id(blob)));
   h += crc;
   h += "extern const sf::quant::QuantPolicy kPolicy;\n\n}  // namespace " + o.ns + "\n";
 

@@ -6,7 +6,8 @@
 //                  'B' begin episode: frame (frame bytes)
 //                  'S' step: reward f32, terminated u8, episode_end u8, frame
 //                  'Q' quit: the board answers with its policy and exits
-//   board -> host  'R' ready: model CRC u32, D u32, learner arena bytes used u32, reserved u32
+//   board -> host  'R' ready: model id u32 (the export's kBlobId), D u32, learner arena bytes used u32,
+//                  learner arena bytes u32
 //                  'A' action u8, trained u8 (after 'B' and 'S')
 //                  'P' policy: u32 byte count, then the controller-head blob (after 'Q')
 //                  'E' error: u32 length, text (the board then exits with status 1)

@@ -33,10 +33,17 @@ namespace experiment {
 
 // The frozen backbone of a controller run. `source` (transfer.source) is a cnn-int8 blob (an
 // export's policy.sfb, or the export directory holding it), taken as it is; or a float source
-// (a source run directory's best checkpoint, a model file), quantised here as `slowfeat export`
-// does, calibrated on controller.calibration_frames recorded frames per task, and written to
-// `backbone_out`. Returns the transfer inputs (mode, source and backbone files with CRCs, k).
-TransferInputs resolve_controller_backbone(const TrainConfig& c, const std::string& backbone_out);
+// (a source run directory's best checkpoint, a model file, a .npy directory), quantised here as
+// `slowfeat export` does, calibrated on controller.calibration_frames recorded frames per task,
+// to be written to `backbone_out` by write_backbone(). Nothing is written here, so a caller can
+// check everything before it creates a run directory.
+struct ControllerBackbone {
+  TransferInputs inputs;            // mode, source and backbone files with CRCs, k
+  host::QuantPolicyHost policy;
+  std::vector<uint8_t> unwritten;   // the quantised blob for inputs.backbone ("" when given as int8)
+};
+ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::string& backbone_out);
+void write_backbone(const ControllerBackbone& b);
 // The backbone of resolved inputs, checked against its CRC.
 host::QuantPolicyHost load_backbone(const TransferInputs& t);
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,13 @@
 namespace sf {
 namespace experiment {
 
+// An identity of a file's content: FNV-1a (32 bits) of its bytes. Not the CRC-32: a slowfeat
+// blob ends with the CRC-32 of what precedes it, and CRC-32 is linear, so the CRC-32 of any two
+// valid blobs of one length is the same (0x2144df1c for the whole file, with any fixed prefix
+// or suffix a constant too); it detects damage, not a replaced blob.
+uint32_t content_id(const std::vector<uint8_t>& bytes);
+uint32_t content_id_of_file(const std::string& path);
+
 struct TransferInputs {
   std::string mode = "none";
   std::string source_model;   // the model file used (a source run's best checkpoint)
@@ -24,7 +32,7 @@ struct TransferInputs {
   uint32_t source_crc = 0, projection_crc = 0;
   uint32_t k = 0;
   // Mode controller: the frozen int8 backbone (a cnn-int8 blob: the source's export, or the
-  // run's own quantisation of a float source, RUN_DIR/backbone.sfb).
+  // run's own quantisation of a float source, RUN_DIR/backbone.sfb), pinned by content_id.
   std::string backbone;
   uint32_t backbone_crc = 0;
 };
