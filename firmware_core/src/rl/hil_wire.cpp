@@ -28,12 +28,16 @@ void encode_hil_config(const SlowFeatureLearnerConfig& c, const Pcg32State gens[
   if (!out || !gens) return;
   const features::IncSfaParams& p = c.incsfa;
   const FeatureDqnConfig& h = c.head;
-  const uint32_t fields[22] = {p.whitening_dim,      p.output_dim,        bits_of(p.rank_threshold), h.features,
-                               h.hidden,             h.actions,           h.batch,                   bits_of(h.gamma),
-                               bits_of(h.adam.lr),   bits_of(h.adam.beta1), bits_of(h.adam.beta2),   bits_of(h.adam.eps),
-                               bits_of(h.huber_delta), bits_of(h.grad_clip_norm), h.target_update_every, c.replay_capacity,
-                               c.train_every,        c.learning_starts,   c.snapshot_every,          bits_of(c.epsilon.start),
-                               bits_of(c.epsilon.end), static_cast<uint32_t>(c.epsilon.decay_steps)};
+  const uint32_t fields[kHilConfigFields] = {
+      p.whitening_dim,        p.output_dim,           bits_of(p.rank_threshold), h.features,
+      h.hidden,               h.actions,              h.batch,                   bits_of(h.gamma),
+      bits_of(h.adam.lr),     bits_of(h.adam.beta1),  bits_of(h.adam.beta2),     bits_of(h.adam.eps),
+      bits_of(h.huber_delta), bits_of(h.grad_clip_norm), h.target_update_every,  c.replay_capacity,
+      c.train_every,          c.learning_starts,      c.snapshot_every,          bits_of(c.epsilon.start),
+      bits_of(c.epsilon.end), static_cast<uint32_t>(c.epsilon.decay_steps),
+      bits_of(p.amnesic_n1),  bits_of(p.amnesic_n2),  bits_of(p.amnesic_m),      bits_of(p.amnesic_c),
+      bits_of(p.mca_eta),     bits_of(p.gamma),       bits_of(p.init_scale),     bits_of(p.delta_rate),
+      bits_of(p.deflation_step)};
   out[0] = kHilConfig;
   put_u32(out + 1, kHilMagic);
   uint8_t* q = out + 5;
@@ -51,7 +55,7 @@ Status decode_hil_config(const uint8_t* in, size_t bytes, SlowFeatureLearnerConf
   if (!in || !c || !gens) return Status(StatusCode::kInvalidArgument, "hil config: null pointer");
   if (bytes < kHilConfigBytes || in[0] != kHilConfig || get_u32(in + 1) != kHilMagic)
     return Status(StatusCode::kCorrupt, "hil config: not a config message of this protocol version");
-  uint32_t f[22];
+  uint32_t f[kHilConfigFields];
   const uint8_t* q = in + 5;
   for (uint32_t& v : f) v = get_u32(q), q += 4;
   SlowFeatureLearnerConfig r = *c;
@@ -77,6 +81,15 @@ Status decode_hil_config(const uint8_t* in, size_t bytes, SlowFeatureLearnerConf
   r.epsilon.start = float_of(f[19]);
   r.epsilon.end = float_of(f[20]);
   r.epsilon.decay_steps = f[21];
+  r.incsfa.amnesic_n1 = float_of(f[22]);
+  r.incsfa.amnesic_n2 = float_of(f[23]);
+  r.incsfa.amnesic_m = float_of(f[24]);
+  r.incsfa.amnesic_c = float_of(f[25]);
+  r.incsfa.mca_eta = float_of(f[26]);
+  r.incsfa.gamma = float_of(f[27]);
+  r.incsfa.init_scale = float_of(f[28]);
+  r.incsfa.delta_rate = float_of(f[29]);
+  r.incsfa.deflation_step = float_of(f[30]);
   for (int g = 0; g < 3; ++g) {
     gens[g].state = get_u64(q);
     gens[g].increment = get_u64(q + 8);

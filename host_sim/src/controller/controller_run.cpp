@@ -167,6 +167,8 @@ rl::SlowFeatureLearnerConfig controller_learner_config(const TrainConfig& c, uin
   l.incsfa.input_dim = state_dim;
   l.incsfa.output_dim = k.k;
   l.incsfa.whitening_dim = k.whitening < state_dim ? k.whitening : state_dim;
+  l.incsfa.amnesic_m = k.amnesic_m;
+  l.incsfa.mca_eta = k.mca_eta;
   l.head.features = k.k;
   l.head.hidden = k.hidden;
   l.head.actions = sim::kNumActions;

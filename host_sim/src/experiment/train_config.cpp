@@ -89,6 +89,9 @@ Settings settings_of(TrainConfig& c, const std::string& p) {
   s.add(p + "controller.k", &k.k, 1, 1024, "controller: slow features (IncSFA outputs, the head's inputs)");
   s.add(p + "controller.whitening", &k.whitening, 1, 4096,
         "controller: most IncSFA whitening components (trimmed to the measured rank)");
+  s.add(p + "controller.amnesic_m", &k.amnesic_m, 1.0, 1e12,
+        "controller: IncSFA amnesic averaging, samples per unit of forgetting growth (MDP's default: 2000)");
+  s.add(p + "controller.mca_eta", &k.mca_eta, 1e-6, 0.49, "controller: IncSFA minor-component learning rate");
   s.add(p + "controller.hidden", &k.hidden, 0, 4096, "controller: head hidden units (0 = linear head)");
   s.add(p + "controller.replay", &k.replay, 0, 10000000,
         "controller: transition ring; 0 = as many as controller.learner_arena_bytes holds");

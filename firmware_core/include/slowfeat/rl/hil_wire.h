@@ -29,10 +29,12 @@ namespace rl {
 
 constexpr uint8_t kHilConfig = 'C', kHilBegin = 'B', kHilStep = 'S', kHilQuit = 'Q';
 constexpr uint8_t kHilReady = 'R', kHilAction = 'A', kHilPolicy = 'P', kHilError = 'E';
-constexpr uint32_t kHilMagic = 0x31484653u;  // "SFH1": the first field of a config
+constexpr uint32_t kHilMagic = 0x32484653u;  // "SFH2": the first field of a config (the version)
 
-// 1 tag + magic + 22 u32/f32 fields + 3 generator states (2 u64 + f32 + u32 each).
-constexpr size_t kHilConfigBytes = 1 + 4 + 22 * 4 + 3 * 24;
+// 1 tag + magic + 31 u32/f32 fields (every setting of SlowFeatureLearnerConfig but the
+// backbone's) + 3 generator states (2 u64 + f32 + u32 each).
+constexpr size_t kHilConfigFields = 31;
+constexpr size_t kHilConfigBytes = 1 + 4 + kHilConfigFields * 4 + 3 * 24;
 constexpr size_t kHilStepHeaderBytes = 1 + 4 + 1 + 1;  // tag, reward, terminated, episode_end
 
 // Writes the 'C' message (kHilConfigBytes) into out. The config's state_dim and state_quant

@@ -39,13 +39,15 @@ struct TransferSettings {
 struct ControllerSettings {
   uint32_t k = 16;                   // slow features
   uint32_t whitening = 32;           // most CCIPCA components (IncSFA trims them to the measured rank)
+  float amnesic_m = 100000.0f;       // IncSFA's amnesic averaging: forgetting grows by 1 every m samples (MDP: 2000)
+  float mca_eta = 0.05f;             // IncSFA's minor-component learning rate
   uint32_t hidden = 32;              // head k -> hidden -> 9 (0: linear)
   uint32_t replay = 0;               // ring transitions; 0 = as many as learner_arena_bytes holds
   uint32_t learner_arena_bytes = 196608;  // the board's learner arena (with replay = 0)
   uint32_t batch = 8;                // transitions per head gradient step
   uint32_t train_every = 4;          // environment steps per gradient step
   uint32_t learning_starts = 200;    // environment steps before the first snapshot / gradient step
-  uint32_t snapshot_every = 100;     // environment steps between refreshes of the feature map
+  uint32_t snapshot_every = 2000;    // environment steps between refreshes of the feature map
   uint32_t target_update_every = 250;  // gradient steps per target copy
   uint32_t calibration_frames = 256; // per task, to quantise a float source (slowfeat quant record)
   uint64_t calibration_seed = 7;
