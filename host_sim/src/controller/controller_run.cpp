@@ -224,8 +224,8 @@ HostControllerAgent::HostControllerAgent(const quant::QuantPolicy& backbone, con
         "controller learner");
 }
 
-EpisodePlayed play_episode(sim::Env& env, const TrainingEpisode& setup, ControllerStepper& stepper) {
-  EpisodePlayed out;
+EpisodeLearned learn_episode(sim::Env& env, const TrainingEpisode& setup, ControllerStepper& stepper) {
+  EpisodeLearned out;
   const sim::ResetResult start = env.reset(setup.config, setup.env_seed);
   out.blocked = start.info.path_blocked;
   uint32_t a = stepper.begin(start.obs.data());
@@ -293,13 +293,7 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
   if (dir.exists("episodes.csv") && fs::file_size(dir.file("episodes.csv")) > std::string(kEpisodeLogHeader).size() + 1)
     log("restarting " + dir.path() + " from episode 0 (a controller run keeps no resume state; it takes minutes)");
   reset_log(dir.file("episodes.csv"));
-  const std::string csv_path = dir.file("episodes.csv");
-  const int csv = ::open(csv_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (csv < 0) throw std::runtime_error("cannot append to '" + csv_path + "': " + host::errno_text(errno));
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } csv_guard{csv};
+  EpisodeLog csv(dir.file("episodes.csv"));
 
   enable_flush_to_zero();
   HostControllerAgent host_agent(bp, lc, config.seed);
@@ -337,7 +331,7 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
     const TrainingEpisode setup = episodes.at(episode);
     const float eps = agent.learner().epsilon();
     const uint64_t g0 = agent.learner().head().grad_steps();
-    const EpisodePlayed p = play_episode(env, setup, stepper);
+    const EpisodeLearned p = learn_episode(env, setup, stepper);
     ++episode;
     env_steps += p.steps;
     grad_steps = agent.learner().head().grad_steps();
@@ -353,7 +347,7 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
                   static_cast<long long>(setup.index), p.blocked ? 1 : 0, p.steps, p.ret, p.reached ? 1 : 0,
                   static_cast<double>(eps), trained ? loss : 0.0, trained ? norm : 0.0,
                   static_cast<unsigned long long>(env_steps), static_cast<unsigned long long>(grad_steps), wall);
-    host::append_record(csv, csv_path, row);
+    csv.append(row);
     if (episode % config.checkpoint_every == 0 || episode == config.episodes) write_model(episode);
 
     recent_returns.push_back(p.ret);
@@ -384,7 +378,7 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
   out.grad_steps = grad_steps;
   out.wall_s = out.train_wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   if (episode == config.episodes && !out.interrupted) {
-    if (::fsync(csv) != 0) throw std::runtime_error("cannot flush '" + csv_path + "': " + host::errno_text(errno));
+    csv.flush();
     nlohmann::json summary = {{"episodes", episode},
                               {"env_steps", env_steps},
                               {"grad_steps", grad_steps},

@@ -386,7 +386,7 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   for (uint32_t e = 0; e < config.episodes; ++e) {
     stepper.set_episode(e);
     const TrainingEpisode setup = episodes.at(e);
-    const EpisodePlayed p = play_episode(env, setup, stepper);
+    const EpisodeLearned p = learn_episode(env, setup, stepper);
     actions.insert(actions.end(), p.actions.begin(), p.actions.end());
     rewards.insert(rewards.end(), p.rewards.begin(), p.rewards.end());
     steps_per_episode.push_back(p.steps);

@@ -37,6 +37,19 @@ namespace experiment {
 const char* const kEpisodeLogHeader =
     "episode,config,blocked,steps,return,reached,epsilon,loss,grad_norm,env_steps,grad_steps,wall_s";
 
+EpisodeLog::EpisodeLog(std::string path) : path_(std::move(path)) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error("cannot append to '" + path_ + "': " + host::errno_text(errno));
+}
+
+EpisodeLog::~EpisodeLog() { ::close(fd_); }
+
+void EpisodeLog::append(const std::string& row) { host::append_record(fd_, path_, row); }
+
+void EpisodeLog::flush() {
+  if (::fsync(fd_) != 0) throw std::runtime_error("cannot flush '" + path_ + "': " + host::errno_text(errno));
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -156,13 +169,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   truncate_log(dir.file("episodes.csv"), episode);
   // episodes.csv is an append-only log: one write(2) per row (a row is appended whole or the
   // run stops with the reason), truncated back to the resume point above when a run resumes.
-  const std::string csv_path = dir.file("episodes.csv");
-  const int csv = ::open(csv_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (csv < 0) throw std::runtime_error("cannot append to '" + csv_path + "': " + host::errno_text(errno));
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } csv_guard{csv};
+  EpisodeLog csv(dir.file("episodes.csv"));
 
   std::vector<uint8_t> state_buffer;
   auto write_state = [&](uint32_t ep, double train_wall) {
@@ -172,7 +179,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
     host::make_directories(dir.file("state"));
     const std::string path = dir.file(RunDir::resume_name(ep));
     // The log's rows up to this state reach the disk before the state does.
-    if (::fsync(csv) != 0) throw std::runtime_error("cannot flush '" + csv_path + "': " + host::errno_text(errno));
+    csv.flush();
     nlohmann::json meta = {{"episode", ep}, {"train_wall_s", train_wall}};
     // The state first, then its note of the wall time: a failed or killed write never leaves
     // a note without its state (a state without its note only loses the wall-time count).
@@ -281,7 +288,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
                   static_cast<double>(agent.epsilon()), trained ? loss_sum / trained : 0.0,
                   trained ? norm_sum / trained : 0.0, static_cast<unsigned long long>(agent.env_steps()),
                   static_cast<unsigned long long>(agent.grad_steps()), wall);
-    host::append_record(csv, csv_path, row);
+    csv.append(row);
 
     recent_returns.push_back(ret);
     recent_reached.push_back(reached ? 1 : 0);
@@ -319,7 +326,7 @@ TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hoo
   out.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
   out.train_wall_s = wall_before + out.wall_s;
   if (episode == config.episodes && !out.interrupted) {
-    if (::fsync(csv) != 0) throw std::runtime_error("cannot flush '" + csv_path + "': " + host::errno_text(errno));
+    csv.flush();
     nlohmann::json summary = {{"episodes", episode},
                               {"env_steps", agent.env_steps()},
                               {"grad_steps", agent.grad_steps()},

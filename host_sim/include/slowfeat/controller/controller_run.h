@@ -7,7 +7,7 @@
 // read together with the run's int8 backbone.
 //
 // The same episodes (training_episodes.h), generators and learner settings drive the
-// hardware-in-the-loop run (controller/hil.h): both call play_episode() below with a stepper
+// hardware-in-the-loop run (controller/hil.h): both call learn_episode() below with a stepper
 // that is either this process's agent or the board.
 // Host code: errors are std::runtime_error / std::invalid_argument naming the file or setting.
 #pragma once
@@ -82,7 +82,7 @@ class ControllerStepper {
   virtual uint32_t step(float reward, const uint8_t* frame, bool terminated, bool episode_end, bool* trained) = 0;
 };
 
-struct EpisodePlayed {
+struct EpisodeLearned {
   uint32_t steps = 0, trained = 0;
   double ret = 0.0;
   bool reached = false, blocked = false;
@@ -90,7 +90,7 @@ struct EpisodePlayed {
   std::vector<float> rewards;    // per step, as the learner saw them
 };
 // Plays one training episode of the twin with `stepper` choosing the actions.
-EpisodePlayed play_episode(sim::Env& env, const TrainingEpisode& setup, ControllerStepper& stepper);
+EpisodeLearned learn_episode(sim::Env& env, const TrainingEpisode& setup, ControllerStepper& stepper);
 
 // The training stage for mode controller (trainer.h's contract, except resume: an
 // interrupted controller run starts again from episode 0, which takes minutes and ends with

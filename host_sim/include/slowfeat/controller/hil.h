@@ -7,7 +7,7 @@
 // The host steps its own controller agent in lockstep with the same generators and inputs and
 // checks every action, and at the end the board's policy (snapshot and head weights) against
 // its own, byte for byte: a `slowfeat train --transfer controller` run with the same seed,
-// configurations and settings computes the same (the same play_episode(), controller_run.h).
+// configurations and settings computes the same (the same learn_episode(), controller_run.h).
 // With the instruction-count plugin (tools/qemu_icount) the log gives the board's instructions
 // per step and the control rate they imply at 600 MHz.
 // Host code: errors are std::runtime_error naming the file, program or step.

@@ -47,6 +47,22 @@ struct TrainOutcome {
 // Columns of RUN_DIR/episodes.csv.
 extern const char* const kEpisodeLogHeader;
 
+// RUN_DIR/episodes.csv opened for appending: one write(2) per row (a row is appended whole or
+// the run stops with the reason), flush() before anything that claims the rows are on disk.
+class EpisodeLog {
+ public:
+  explicit EpisodeLog(std::string path);
+  ~EpisodeLog();
+  EpisodeLog(const EpisodeLog&) = delete;
+  EpisodeLog& operator=(const EpisodeLog&) = delete;
+  void append(const std::string& row);
+  void flush();
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks);
 
 }  // namespace experiment
