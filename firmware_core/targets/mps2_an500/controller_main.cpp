@@ -165,15 +165,7 @@ struct Stream {
 int main() {
   char cmdline[512] = {};
   char* argv[8] = {};
-  int argc = 0;
-  if (sf::board::semihost_command_line(cmdline, sizeof(cmdline))) {
-    for (char* p = cmdline; *p && argc < 8;) {
-      while (*p == ' ') *p++ = '\0';
-      if (!*p) break;
-      argv[argc++] = p;
-      while (*p && *p != ' ') ++p;
-    }
-  }
+  const int argc = sf::board::semihost_args(cmdline, sizeof(cmdline), argv, 8);
   const char* stream_dir = nullptr;
   const char* out_path = nullptr;
   for (int i = 1; i < argc; ++i) {
@@ -213,9 +205,9 @@ int main() {
   lc.head.batch = SF_LEARNER_BATCH;
   lc.replay_capacity = SF_LEARNER_REPLAY;
   sf::Arena learner_arena(g_learner_arena, sizeof(g_learner_arena));
-  sf::Pcg32 init_rng(11), rng(12);
+  sf::Pcg32 init_rng(11), rng(12), act_rng(13);
   sf::rl::SlowFeatureLearner learner;
-  st = learner.init(lc, learner_arena, init_rng, rng);
+  st = learner.init(lc, learner_arena, init_rng, rng, act_rng);
   if (!st.is_ok()) {
     semihost_write("controller: learner: ");
     semihost_write(st.message());
