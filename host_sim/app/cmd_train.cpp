@@ -81,8 +81,7 @@ void run(const TrainOptions& o, ExitStatus& exit) {
 
   // Refuse a directory that is not ours before creating anything in it.
   experiment::RunDir dir(o.out);
-  if (dir.is_foreign())
-    throw std::runtime_error(o.out + " exists, is not empty and holds no run.json: refusing to write into it");
+  dir.refuse_if_foreign();
   host::ProgressLine progress;
   experiment::TrainHooks hooks;
   hooks.stop = &install_stop_signals();

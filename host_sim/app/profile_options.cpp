@@ -57,8 +57,7 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
   if (o.out.empty()) throw UsageError("--out RUN_ROOT is required");
   const std::string root = std::filesystem::absolute(o.out).lexically_normal().string();
   *dir = std::make_unique<experiment::RunDir>(root);
-  if ((*dir)->is_foreign())
-    throw std::runtime_error(root + " exists, is not empty and holds no run.json: refusing to write into it");
+  (*dir)->refuse_if_foreign();
   (*dir)->create_and_lock();
   const nlohmann::json config = experiment::to_json(p);
   // A trained source is pinned by the CRC of the model it resolves to (its path may differ

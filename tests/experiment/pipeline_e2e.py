@@ -10,6 +10,7 @@ import glob
 import hashlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -187,7 +188,10 @@ os.rename(a, moved)
 try:
     r = run(RUN + ["--out", kept])
     check(r.returncode == 0, "run of the kept root failed:\n" + r.stdout[-3000:] + r.stderr[-3000:])
-    check("(3 now, 15 before)" in r.stdout, "the kept root's finished jobs were not skipped: " + r.stdout[-400:])
+    # Only collect (its dataset is not kept), analyze and report run again.
+    done = re.search(r"all (\d+) jobs done \((\d+) now, (\d+) before\)", r.stdout)
+    check(done is not None and done.group(2) == "3" and int(done.group(3)) == int(done.group(1)) - 3,
+          "the kept root's finished jobs were not skipped: " + r.stdout[-400:])
     check(open(os.path.join(kept, "report.md")).read().replace(kept, "ROOT") == report_a,
           "report.md of the kept root differs from the original's")
     got = results_of(kept)

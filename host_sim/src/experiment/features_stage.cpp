@@ -75,8 +75,7 @@ FeatureFitOutcome fit_features(const FeatureFitSettings& a, const std::string& o
   if (a.method != "pca" && a.method != "sfa" && a.method != "incsfa")
     throw std::invalid_argument("--method: unknown method '" + a.method + "' (pca, sfa, incsfa)");
   RunDir out(out_dir);
-  if (out.is_foreign())
-    throw std::runtime_error(out_dir + " exists, is not empty and holds no run.json: refusing to write into it");
+  out.refuse_if_foreign();
   const Matrix x = read_samples(a.input);
   const std::vector<size_t> lengths = read_lengths(a.lengths, x.rows);
   if (a.k == 0 || a.k > x.cols)

@@ -50,12 +50,14 @@ bool RunDir::exists(const std::string& relative) const {
   return fs::exists(file(relative), ec);
 }
 
-bool RunDir::is_foreign() const {
+void RunDir::refuse_if_foreign() const {
   std::error_code ec;
-  if (!fs::is_directory(path_, ec) || has_manifest()) return false;
-  for (const fs::directory_entry& e : fs::directory_iterator(path_, ec))
-    if (e.path().filename() != ".lock") return true;
-  return false;
+  if (!fs::is_directory(path_, ec) || has_manifest()) return;
+  for (const fs::directory_entry& e : fs::directory_iterator(path_, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name != ".lock" && !host::is_atomic_write_leftover(name))
+      throw std::runtime_error(path_ + " exists, is not empty and holds no run.json: refusing to write into it");
+  }
 }
 
 void RunDir::create_and_lock() {

@@ -32,6 +32,14 @@ uint32_t file_crc32(const std::string& path) {
   return crc32(b.data(), b.size());
 }
 
+bool is_atomic_write_leftover(const std::string& file_name) {
+  const size_t at = file_name.rfind(".tmp-");
+  if (at == std::string::npos || at == 0 || at + 5 == file_name.size()) return false;
+  for (size_t i = at + 5; i < file_name.size(); ++i)
+    if (file_name[i] < '0' || file_name[i] > '9') return false;
+  return true;
+}
+
 void write_file_atomic(const std::string& path, const void* data, size_t bytes) {
   // Temporary name in the same directory, data flushed to the disk, then a rename (atomic on
   // POSIX) and a flush of the directory entry: after a crash or SIGKILL at any moment the path

@@ -47,8 +47,7 @@ ExportOutcome export_int8(const ExportSettings& o, const std::string& out_dir) {
     throw std::invalid_argument("--calibration-method: unknown method '" + o.method + "' (minmax, percentile)");
   }
   experiment::RunDir out(out_dir);
-  if (out.is_foreign())
-    throw std::runtime_error(out_dir + " exists, is not empty and holds no run.json: refusing to write into it");
+  out.refuse_if_foreign();
   const PolicySource source = resolve_policy_source(o.input);
   const FloatPolicyHost flt = load_float_policy(source);
   Frames frames;

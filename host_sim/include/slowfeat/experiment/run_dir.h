@@ -42,9 +42,10 @@ class RunDir {
   void create_and_lock();
 
   bool has_manifest() const { return exists("run.json"); }
-  // True for an existing directory that holds files but no run.json (someone else's data):
-  // commands refuse to write into it. A leftover lock file alone does not count.
-  bool is_foreign() const;
+  // Throws for an existing directory that holds files but no run.json (someone else's data),
+  // before any command writes into it. A leftover lock file and the temporary files of an
+  // atomic write that was killed (a stage interrupted before its first run.json) do not count.
+  void refuse_if_foreign() const;
   nlohmann::json read_manifest() const;
   // Writes run.json for `stage` with the resolved settings, the git revision, the slowfeat
   // version and `extra` top-level entries (e.g. the resolved transfer inputs).

@@ -17,6 +17,9 @@ uint32_t file_crc32(const std::string& path);
 // Creates the missing parent directories first.
 void write_file_atomic(const std::string& path, const void* data, size_t bytes);
 void write_text_atomic(const std::string& path, const std::string& text);
+// True for the name of a temporary file write_file_atomic leaves behind when it is killed
+// before its rename ("<name>.tmp-<pid>"): nothing a reader should take for data.
+bool is_atomic_write_leftover(const std::string& file_name);
 // Creates a directory and its parents; fine if it exists.
 void make_directories(const std::string& path);
 // Creates `dir` if needed and proves a file can be written there (creates and removes a probe
