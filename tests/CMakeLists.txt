@@ -26,6 +26,7 @@ add_test(NAME firmware_core.entry_points_listed
          COMMAND ${PROJECT_SOURCE_DIR}/tools/check_entry_point_cases.sh ${CMAKE_NM} $<TARGET_FILE:firmware_core>
                  ${CMAKE_CURRENT_SOURCE_DIR}/firmware_core/entry_points_test.cpp)
 slowfeat_test(npy_test SOURCES host_sim/npy_test.cpp LIBS host_io)
+slowfeat_test(gif_test SOURCES host_sim/gif_test.cpp LIBS host_io host_sim)
 
 # The command-line program: help, version and errors.
 add_test(NAME app.version COMMAND slowfeat --version)
@@ -40,7 +41,7 @@ set_tests_properties(app.selftest PROPERTIES PASS_REGULAR_EXPRESSION "selftest: 
 # host_sim: the planar UR10 twin.
 slowfeat_test(sim_test
   SOURCES sim/ur10_kinematics_test.cpp sim/geometry_test.cpp sim/config_test.cpp
-          sim/env_test.cpp sim/rasterizer_test.cpp sim/gif_test.cpp sim/tip_motion_test.cpp
+          sim/env_test.cpp sim/rasterizer_test.cpp sim/tip_motion_test.cpp
   LIBS host_sim)
 slowfeat_test(sim_no_alloc_test SOURCES sim/no_alloc_test.cpp LIBS host_sim slowfeat_alloc_counter)
 add_test(NAME app.render_writes_frames
@@ -112,12 +113,16 @@ slowfeat_test(rl_test
   SOURCES rl/dqn_test.cpp
   LIBS firmware_core host_net)
 target_include_directories(rl_test PRIVATE nn rl)
+# The on-device learner (rl/feature_dqn.h, rl/slow_feature_learner.h), no heap after init.
+slowfeat_test(rl_learner_test
+  SOURCES rl/slow_feature_learner_test.cpp
+  LIBS firmware_core slowfeat_alloc_counter)
 slowfeat_test(nn_no_heap_test
   SOURCES nn/nn_no_heap_test.cpp
   LIBS firmware_core host_net slowfeat_alloc_counter)
 target_include_directories(nn_no_heap_test PRIVATE nn rl)
 slowfeat_test(net_io_test
-  SOURCES nn/net_io_test.cpp
+  SOURCES host_sim/net_io_test.cpp
   LIBS firmware_core host_net host_io)
 target_include_directories(net_io_test PRIVATE nn)
 # `slowfeat net forward` on the golden frames, and a bad input that must fail.
@@ -205,6 +210,6 @@ add_subdirectory(fuzz)
 
 # int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
 slowfeat_test(quant_test
-  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/learner_test.cpp quant/evaluation_test.cpp
+  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/evaluation_test.cpp
   LIBS firmware_core host_quant slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)
