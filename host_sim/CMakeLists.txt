@@ -80,6 +80,7 @@ add_library(host_experiment STATIC
   src/experiment/evaluator.cpp
   src/experiment/episode_player.cpp
   src/experiment/protocol.cpp
+  src/experiment/reference_evaluation.cpp
   src/experiment/trainer.cpp
   src/experiment/features_stage.cpp
   src/experiment/training_episodes.cpp

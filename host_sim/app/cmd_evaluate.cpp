@@ -6,19 +6,17 @@
 // evaluation/learning_curve.png; the reference policies are evaluated beside it on the same
 // sets and seeds. A reference policy alone is evaluated on the task's sets for a config seed.
 #include <cstdio>
-#include <memory>
 #include <string>
 
 #include "commands.h"
 #include "slowfeat/controller/controller_run.h"
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/protocol.h"
+#include "slowfeat/experiment/reference_evaluation.h"
+#include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/train_config.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/config_files.h"
-#include "slowfeat/host/files.h"
-#include "slowfeat/host/net_io.h"
-#include "slowfeat/sim/config_sampler.h"
 
 namespace sf {
 namespace app {
@@ -60,52 +58,39 @@ experiment::ProtocolSettings protocol_of(const EvaluateOptions& o) {
 }
 
 void evaluate_reference(const EvaluateOptions& o) {
-  sim::Task task;
+  experiment::ReferenceRequest request;
   try {
-    task = sim::parse_task(o.task, "--task");
+    request.task = sim::parse_task(o.task, "--task");
+    (void)experiment::make_reference_policy(o.policy);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  std::unique_ptr<experiment::BatchPolicy> policy;
-  if (o.policy == "random")
-    policy = std::make_unique<experiment::RandomPolicy>();
-  else if (o.policy == "scripted")
-    policy = std::make_unique<experiment::ScriptedPolicy>();
-  else
-    throw UsageError("--policy: unknown policy '" + o.policy + "' (random, scripted; a learned policy is a RUN_DIR)");
-  enable_flush_to_zero();
-  sim::ConfigSets sets;
-  experiment::ProtocolSettings protocol = protocol_of(o);
+  request.policy = o.policy;
+  request.config_seed = o.config_seed;
+  request.validation_configs = o.validation_configs;
+  request.test_configs = o.test_configs;
+  request.protocol = protocol_of(o);
   if (!o.configs.empty()) {
-    // A given set: test results on it only.
     sim::Task file_task;
-    sets.test = host::load_configs(o.configs, &file_task);
-    if (file_task != task)
+    request.given_test = host::load_configs(o.configs, &file_task);
+    request.given_from = o.configs;
+    if (file_task != request.task)
       throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) + " configurations, --task is " +
                        o.task);
-    protocol.validation_results = 0;
-  } else {
-    sets = sim::sample_config_sets(task, o.config_seed, 0, o.validation_configs, o.test_configs);
   }
+  if (!o.out.empty()) experiment::RunDir(o.out).refuse_if_foreign();  // before the work, not after
+  enable_flush_to_zero();
   host::ProgressLine progress(stderr);
-  const experiment::PolicyResults r =
-      experiment::evaluate_policy(*policy, sets.validation, sets.test, protocol, &progress, policy->name());
+  const experiment::ReferenceEvaluation ev = experiment::evaluate_reference(request, &progress);
   progress.finish();
-  const nlohmann::json test = experiment::summary_json(r.test), val = experiment::summary_json(r.validation);
-  const std::string from = o.configs.empty() ? "config seed " + std::to_string(o.config_seed) : o.configs;
   std::printf("evaluate: %s policy on the %s task (%s), %u test results x %zu configurations, epsilon %.2f\n",
-              policy->name().c_str(), sim::task_name(task), from.c_str(), o.test_results, sets.test.size(),
+              o.policy.c_str(), sim::task_name(request.task), ev.sets_from.c_str(), o.test_results, ev.test_configs,
               static_cast<double>(o.epsilon));
   print_header();
-  print_row("test", test);
-  if (!r.validation.empty()) print_row("validation", val);
+  print_row("test", ev.test);
+  if (!ev.results.validation.empty()) print_row("validation", ev.validation);
   if (!o.out.empty()) {
-    host::make_directories(o.out);
-    experiment::write_results_csv(o.out + "/results.csv", {&r});
-    nlohmann::json j = {{"format", "slowfeat.evaluation"}, {"version", 1}, {"policy", r.policy},
-                        {"task", sim::task_name(task)},    {"config_seed", o.config_seed},
-                        {"test", test},                    {"validation", val}};
-    host::write_text_atomic(o.out + "/evaluation.json", j.dump(2) + "\n");
+    experiment::write_reference_evaluation(request, ev, o.out);
     std::printf("results: %s/evaluation.json, %s/results.csv\n", o.out.c_str(), o.out.c_str());
   }
 }
