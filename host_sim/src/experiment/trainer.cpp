@@ -80,265 +80,351 @@ void remove_resume_files(const RunDir& dir) {
     if (e.path().filename().string().rfind("resume-", 0) == 0) fs::remove(e.path(), ec);
 }
 
-}  // namespace
+// One training run, in the order the steps happen: open the run directory (check or write
+// the manifest), build the learner, resume from the newest intact state, then episodes until
+// the budget (each: play and learn, check the numbers, log, checkpoint, progress), then the
+// summary. Each step is a method; the state they share is the members.
+class DqnTrainingRun {
+ public:
+  DqnTrainingRun(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks)
+      : config_(config), dir_(dir), hooks_(hooks), started_(Clock::now()) {}
 
-TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks) {
-  const auto started = Clock::now();
-  auto log = [&](const std::string& m) {
-    if (hooks.log) hooks.log(m);
-  };
-  validate(config, "settings");
-  TrainConfig absolute = config;
-  absolute.transfer = absolute_paths(config.transfer);
-  const sim::Task task = config.task_enum();
-  const rl::DqnConfig dqn = config.resolved_dqn();
-  const nlohmann::json resolved = to_json(absolute);
-  // bf16 needs AVX512-BF16 on this host: refuse before the run directory is touched.
-  const Status supported = nn::precision_supported(dqn.precision);
-  if (!supported.is_ok()) throw std::invalid_argument("settings: dqn.precision = " + config.precision + ": " + supported.message());
-
-  // A new run checks its transfer inputs before it creates anything.
-  TransferInputs inputs;
-  if (!dir.has_manifest()) inputs = resolve_transfer(absolute.transfer);
-  dir.create_and_lock();
-  if (dir.has_manifest()) {
-    const nlohmann::json stored = dir.read_manifest();
-    dir.check_same_job("train", identity_of(resolved), identity_of(stored["config"]));
-    if (stored.contains("transfer_inputs")) {
-      inputs = transfer_inputs_from_json(stored["transfer_inputs"]);
-      check_unchanged(inputs, dir.path());
+  TrainOutcome run() {
+    open_run_directory();
+    if (dir_.exists("train_summary.json")) return finish_cleanup_of_a_complete_run();
+    dir_.remove_temporaries();
+    build_learner();
+    resume_from_newest_state();
+    start_episode_log();
+    announce_fault_injection();
+    uint32_t episode = out_.resumed_from;
+    steps_at_start_ = agent_.env_steps();
+    last_episode_end_ = Clock::now();
+    while (episode < config_.episodes) {
+      if (hooks_.stop && hooks_.stop->load()) {
+        out_.interrupted = true;
+        break;
+      }
+      const EpisodeRecord r = play_and_learn(episode);
+      ++episode;
+      check_numbers_after(episode);
+      log_episode(episode, r);
+      write_checkpoints_after(episode);
+      report_progress(episode);
     }
-  } else {
-    dir.write_manifest("train", resolved, {{"transfer_inputs", to_json(inputs)}});
+    return finish(episode);
   }
-  const std::unique_ptr<SourceFeatures> features = make_source_features(inputs, 1);
-  nn::CnnShape shape = config.shape();
-  if (features) shape = nn::with_extra(shape, features->k());
-  TrainOutcome out;
-  if (dir.exists("train_summary.json")) {
-    // Killed between the summary and the removal of the resume states: finish the cleanup.
-    remove_resume_files(dir);
-    out.completed = out.already_complete = true;
-    out.episodes_done = config.episodes;
-    return out;
+
+ private:
+  struct EpisodeRecord {
+    int64_t config_index = 0;
+    bool blocked = false, reached = false;
+    double ret = 0.0, mean_loss = 0.0, mean_grad_norm = 0.0;
+  };
+
+  void log(const std::string& m) const {
+    if (hooks_.log) hooks_.log(m);
   }
-  dir.remove_temporaries();
 
-  const sim::ConfigSets sets = config_sets_of(config, &dir);
-  const TrainingEpisodes source(task, config.seed, &sets);
-
-  // The learner: every byte from one arena.
-  enable_flush_to_zero();
-  std::unique_ptr<host::ThreadPool> pool;
-  if (config.threads > 1) pool = std::make_unique<host::ThreadPool>(config.threads);
-  std::vector<uint8_t> memory(rl::DqnAgent::arena_bytes(shape, dqn));
-  Arena arena(memory.data(), memory.size());
-  rl::DqnAgent agent;
-  Pcg32 init_rng = derive_generator(config.seed, Purpose::kWeights);
-  const Status st = agent.init(shape, dqn, arena, init_rng, derive_generator(config.seed, Purpose::kAgent), pool.get());
-  if (!st.is_ok()) throw std::runtime_error(std::string("learner: ") + st.message());
-
-  // Resume from the newest intact state.
-  double wall_before = 0.0;
-  const std::vector<CheckpointFile> states = dir.resume_states();
-  for (auto it = states.rbegin(); it != states.rend(); ++it) {
-    std::vector<uint8_t> bytes;
-    Status loaded(StatusCode::kIoError, "unreadable");
-    try {
-      bytes = host::read_file(it->path);
-      loaded = agent.load(Span<const uint8_t>(bytes.data(), bytes.size()));
-    } catch (const std::exception&) {
+  // Validates the settings and the transfer inputs before anything is created, then writes
+  // the manifest of a new run or checks that an existing one is the same job.
+  void open_run_directory() {
+    validate(config_, "settings");
+    TrainConfig absolute = config_;
+    absolute.transfer = absolute_paths(config_.transfer);
+    dqn_ = config_.resolved_dqn();
+    const nlohmann::json resolved = to_json(absolute);
+    // bf16 needs AVX512-BF16 on this host: refuse before the run directory is touched.
+    const Status supported = nn::precision_supported(dqn_.precision);
+    if (!supported.is_ok())
+      throw std::invalid_argument("settings: dqn.precision = " + config_.precision + ": " + supported.message());
+    TransferInputs inputs;
+    if (!dir_.has_manifest()) inputs = resolve_transfer(absolute.transfer);
+    dir_.create_and_lock();
+    if (dir_.has_manifest()) {
+      const nlohmann::json stored = dir_.read_manifest();
+      dir_.check_same_job("train", identity_of(resolved), identity_of(stored["config"]));
+      if (stored.contains("transfer_inputs")) {
+        inputs = transfer_inputs_from_json(stored["transfer_inputs"]);
+        check_unchanged(inputs, dir_.path());
+      }
+    } else {
+      dir_.write_manifest("train", resolved, {{"transfer_inputs", to_json(inputs)}});
     }
-    if (loaded.is_ok() && agent.episodes() != it->episode) loaded = Status(StatusCode::kCorrupt, "episode count differs from its name");
-    if (!loaded.is_ok()) {
-      log("warning: resume state " + it->path + " is unusable (" + loaded.message() + "); trying an older one");
-      continue;
-    }
-    out.resumed_from = it->episode;
-    try {
-      wall_before = read_json_file(state_meta_name(it->path)).value("train_wall_s", 0.0);
-    } catch (const std::exception&) {
-    }
-    log("resuming " + dir.path() + " from episode " + std::to_string(it->episode) + " (" + it->path + ")");
-    break;
+    features_ = make_source_features(inputs, 1);
+    shape_ = config_.shape();
+    if (features_) shape_ = nn::with_extra(shape_, features_->k());
   }
-  uint32_t episode = out.resumed_from;
-  // Everything after the resume point is recomputed (identically): drop it.
-  for (const CheckpointFile& c : dir.checkpoints())
-    if (c.episode > episode) fs::remove(c.path);
-  truncate_log(dir.file("episodes.csv"), episode);
-  // episodes.csv is an append-only log: one write(2) per row (a row is appended whole or the
-  // run stops with the reason), truncated back to the resume point above when a run resumes.
-  EpisodeLog csv(dir.file("episodes.csv"));
 
-  std::vector<uint8_t> state_buffer;
-  auto write_state = [&](uint32_t ep, double train_wall) {
-    if (state_buffer.empty()) state_buffer.resize(rl::DqnAgent::state_blob_bytes(shape, dqn, true));
-    const Result<size_t> n = agent.save(Span<uint8_t>(state_buffer.data(), state_buffer.size()), true);
-    if (!n.is_ok()) throw std::runtime_error(std::string("saving the learner: ") + n.status().message());
-    host::make_directories(dir.file("state"));
-    const std::string path = dir.file(RunDir::resume_name(ep));
-    // The log's rows up to this state reach the disk before the state does.
-    csv.flush();
-    nlohmann::json meta = {{"episode", ep}, {"train_wall_s", train_wall}};
-    // The state first, then its note of the wall time: a failed or killed write never leaves
-    // a note without its state (a state without its note only loses the wall-time count).
-    host::write_file_atomic(path, state_buffer.data(), n.value());
-    host::write_text_atomic(state_meta_name(path), meta.dump() + "\n");
-    // Keep the newest two: the previous one is the fallback if this one is ever torn.
-    const std::vector<CheckpointFile> all = dir.resume_states();
-    for (size_t i = 0; i + 2 < all.size(); ++i) {
-      fs::remove(state_meta_name(all[i].path));  // the note first: a kill between leaves a state, not a lone note
-      fs::remove(all[i].path);
-    }
-  };
-  auto write_model = [&](uint32_t ep) {
-    host::make_directories(dir.file("checkpoints"));
-    host::CnnModel m;
-    m.shape = shape;
-    m.params.assign(agent.online(), agent.online() + shape.param_floats());
-    host::write_cnn_model(dir.file(RunDir::checkpoint_name(ep)), m);
-  };
+  // Killed between the summary and the removal of the resume states: finish the cleanup.
+  TrainOutcome finish_cleanup_of_a_complete_run() {
+    remove_resume_files(dir_);
+    out_.completed = out_.already_complete = true;
+    out_.episodes_done = config_.episodes;
+    return out_;
+  }
 
-  const uint32_t k = shape.extra;
-  std::vector<float> extra_now(k), extra_next(k);
-  const float* no_extra = nullptr;
-  auto features_of = [&](const sim::Frame& f, std::vector<float>& dst) -> const float* {
-    if (!k) return no_extra;
-    const uint8_t* p = f.data();
-    features->compute(&p, 1, dst.data());
-    return dst.data();
-  };
+  // The configuration sets, the episode schedule and the learner (every byte from one arena).
+  void build_learner() {
+    sets_ = config_sets_of(config_, &dir_);
+    episodes_ = std::make_unique<TrainingEpisodes>(config_.task_enum(), config_.seed, &sets_);
+    enable_flush_to_zero();
+    if (config_.threads > 1) pool_ = std::make_unique<host::ThreadPool>(config_.threads);
+    memory_.resize(rl::DqnAgent::arena_bytes(shape_, dqn_));
+    arena_ = std::make_unique<Arena>(memory_.data(), memory_.size());
+    Pcg32 init_rng = derive_generator(config_.seed, Purpose::kWeights);
+    const Status st =
+        agent_.init(shape_, dqn_, *arena_, init_rng, derive_generator(config_.seed, Purpose::kAgent), pool_.get());
+    if (!st.is_ok()) throw std::runtime_error(std::string("learner: ") + st.message());
+    q_check_.resize(shape_.actions);
+    extra_now_.resize(shape_.extra);
+    extra_next_.resize(shape_.extra);
+  }
 
-  // A numerical fault stops the run: the learner as it is (without the replay) goes to
-  // state/diagnostic-E.sfb for inspection, the message names the tensor and the step.
-  auto numerical_fault = [&](uint32_t ep, const NonFinite& f) {
-    const std::string diag = dir.file("state/diagnostic-" + std::to_string(ep) + ".sfb");
-    std::vector<uint8_t> b(rl::DqnAgent::state_blob_bytes(shape, dqn, false));
-    const Result<size_t> n = agent.save(Span<uint8_t>(b.data(), b.size()), false);
-    host::make_directories(dir.file("state"));
-    if (n.is_ok()) host::write_file_atomic(diag, b.data(), n.value());
-    throw std::runtime_error("numerical fault in episode " + std::to_string(ep) + ", environment step " +
-                             std::to_string(agent.env_steps()) + ", gradient step " +
-                             std::to_string(agent.grad_steps()) + ": " + f.describe() +
-                             (n.is_ok() ? " (learner saved to " + diag + ")" : " (the learner could not be saved)"));
-  };
-  const NanInjection inject = NanInjection::from_environment();
-  if (inject.applies_to(dir.path()))
-    log("warning: test fault injection (SLOWFEAT_TEST_INJECT_NAN): a NaN goes into the weights after episode " +
-        std::to_string(inject.episode));
-  std::vector<float> q_check(shape.actions);
-
-  sim::Env env;
-  std::deque<double> recent_returns, recent_wall;
-  std::deque<int> recent_reached;
-  const uint64_t steps_at_start = agent.env_steps();
-  auto last_episode_end = Clock::now();
-  char row[512];
-  while (episode < config.episodes) {
-    if (hooks.stop && hooks.stop->load()) {
-      out.interrupted = true;
+  // Loads the newest intact resume state (falling back to the older one) and drops every
+  // checkpoint and log row after it: they are recomputed, identically.
+  void resume_from_newest_state() {
+    const std::vector<CheckpointFile> states = dir_.resume_states();
+    for (auto it = states.rbegin(); it != states.rend(); ++it) {
+      std::vector<uint8_t> bytes;
+      Status loaded(StatusCode::kIoError, "unreadable");
+      try {
+        bytes = host::read_file(it->path);
+        loaded = agent_.load(Span<const uint8_t>(bytes.data(), bytes.size()));
+      } catch (const std::exception&) {
+      }
+      if (loaded.is_ok() && agent_.episodes() != it->episode)
+        loaded = Status(StatusCode::kCorrupt, "episode count differs from its name");
+      if (!loaded.is_ok()) {
+        log("warning: resume state " + it->path + " is unusable (" + loaded.message() + "); trying an older one");
+        continue;
+      }
+      out_.resumed_from = it->episode;
+      try {
+        wall_before_ = read_json_file(state_meta_name(it->path)).value("train_wall_s", 0.0);
+      } catch (const std::exception&) {
+      }
+      log("resuming " + dir_.path() + " from episode " + std::to_string(it->episode) + " (" + it->path + ")");
       break;
     }
-    const TrainingEpisode setup = source.at(episode);
-    const sim::ResetResult start = env.reset(setup.config, setup.env_seed);
-    const float* extra = features_of(start.obs, extra_now);
+    for (const CheckpointFile& c : dir_.checkpoints())
+      if (c.episode > out_.resumed_from) fs::remove(c.path);
+    truncate_log(dir_.file("episodes.csv"), out_.resumed_from);
+  }
+
+  // episodes.csv is an append-only log: one write(2) per row (a row is appended whole or the
+  // run stops with the reason), truncated back to the resume point when a run resumes.
+  void start_episode_log() { csv_ = std::make_unique<EpisodeLog>(dir_.file("episodes.csv")); }
+
+  void announce_fault_injection() {
+    if (inject_.applies_to(dir_.path()))
+      log("warning: test fault injection (SLOWFEAT_TEST_INJECT_NAN): a NaN goes into the weights after episode " +
+          std::to_string(inject_.episode));
+  }
+
+  const float* features_of(const sim::Frame& f, std::vector<float>& dst) {
+    if (!shape_.extra) return nullptr;
+    const uint8_t* p = f.data();
+    features_->compute(&p, 1, dst.data());
+    return dst.data();
+  }
+
+  // Episode `episode` (0-based) of the schedule, played by the agent as it learns.
+  EpisodeRecord play_and_learn(uint32_t episode) {
+    const uint32_t k = shape_.extra;
+    const TrainingEpisode setup = episodes_->at(episode);
+    const sim::ResetResult start = env_.reset(setup.config, setup.env_seed);
+    const float* extra = features_of(start.obs, extra_now_);
     if (k)
       if (auto f = first_non_finite("transferred features", extra, k)) numerical_fault(episode + 1, *f);
-    agent.begin_episode(start.obs.data(), extra);
-    const bool blocked = start.info.path_blocked;
-    double ret = 0.0, loss_sum = 0.0, norm_sum = 0.0;
+    agent_.begin_episode(start.obs.data(), extra);
+    EpisodeRecord r;
+    r.config_index = setup.index;
+    r.blocked = start.info.path_blocked;
+    double loss_sum = 0.0, norm_sum = 0.0;
     uint32_t trained = 0;
-    bool reached = false;
     for (;;) {
-      const uint32_t a = agent.act(env.frame().data(), extra);
-      const sim::StepResult s = env.step(static_cast<int>(a));
-      ret += s.reward;
-      const float* next_extra = features_of(s.obs, extra_next);
+      const uint32_t a = agent_.act(env_.frame().data(), extra);
+      const sim::StepResult s = env_.step(static_cast<int>(a));
+      r.ret += s.reward;
+      const float* next_extra = features_of(s.obs, extra_next_);
       if (k)
         if (auto f = first_non_finite("transferred features", next_extra, k)) numerical_fault(episode + 1, *f);
-      const uint64_t g = agent.grad_steps();
-      agent.observe(a, static_cast<float>(s.reward), s.obs.data(), next_extra, s.terminated);
-      if (agent.grad_steps() != g) {
-        const float loss = agent.last_loss(), norm = agent.last_grad_norm();
+      const uint64_t g = agent_.grad_steps();
+      agent_.observe(a, static_cast<float>(s.reward), s.obs.data(), next_extra, s.terminated);
+      if (agent_.grad_steps() != g) {
+        const float loss = agent_.last_loss(), norm = agent_.last_grad_norm();
         if (!std::isfinite(loss)) numerical_fault(episode + 1, NonFinite{"loss", NonFinite::kScalar, std::isnan(loss)});
-        if (!std::isfinite(norm)) numerical_fault(episode + 1, NonFinite{"gradient norm", NonFinite::kScalar, std::isnan(norm)});
+        if (!std::isfinite(norm))
+          numerical_fault(episode + 1, NonFinite{"gradient norm", NonFinite::kScalar, std::isnan(norm)});
         loss_sum += loss;
         norm_sum += norm;
         ++trained;
       }
-      if (k) extra_now.swap(extra_next), extra = extra_now.data();
+      if (k) extra_now_.swap(extra_next_), extra = extra_now_.data();
       if (s.terminated || s.truncated) {
-        reached = s.terminated;
+        r.reached = s.terminated;
         break;
       }
     }
-    ++episode;
-    if (inject.applies_to(dir.path()) && episode == inject.episode)
-      agent.online()[shape.tensor_offset(6)] = std::numeric_limits<float>::quiet_NaN();
-    // Weights and activations, once per episode (numeric_faults.h): before any checkpoint.
-    if (auto f = first_non_finite_param("online network tensor", shape, agent.online())) numerical_fault(episode, *f);
-    agent.greedy(env.frame().data(), extra, q_check.data());
-    if (auto f = first_non_finite("Q-values of the episode's last frame", q_check.data(), q_check.size()))
+    last_extra_ = extra;
+    r.mean_loss = trained ? loss_sum / trained : 0.0;
+    r.mean_grad_norm = trained ? norm_sum / trained : 0.0;
+    return r;
+  }
+
+  // Weights and activations, once per episode (numeric_faults.h): before any checkpoint.
+  void check_numbers_after(uint32_t episode) {
+    if (inject_.applies_to(dir_.path()) && episode == inject_.episode)
+      agent_.online()[shape_.tensor_offset(6)] = std::numeric_limits<float>::quiet_NaN();
+    if (auto f = first_non_finite_param("online network tensor", shape_, agent_.online())) numerical_fault(episode, *f);
+    agent_.greedy(env_.frame().data(), last_extra_, q_check_.data());
+    if (auto f = first_non_finite("Q-values of the episode's last frame", q_check_.data(), q_check_.size()))
       numerical_fault(episode, *f);
+  }
+
+  // A numerical fault stops the run: the learner as it is (without the replay) goes to
+  // state/diagnostic-E.sfb for inspection, the message names the tensor and the step.
+  [[noreturn]] void numerical_fault(uint32_t episode, const NonFinite& f) {
+    const std::string diag = dir_.file("state/diagnostic-" + std::to_string(episode) + ".sfb");
+    std::vector<uint8_t> b(rl::DqnAgent::state_blob_bytes(shape_, dqn_, false));
+    const Result<size_t> n = agent_.save(Span<uint8_t>(b.data(), b.size()), false);
+    host::make_directories(dir_.file("state"));
+    if (n.is_ok()) host::write_file_atomic(diag, b.data(), n.value());
+    throw std::runtime_error("numerical fault in episode " + std::to_string(episode) + ", environment step " +
+                             std::to_string(agent_.env_steps()) + ", gradient step " +
+                             std::to_string(agent_.grad_steps()) + ": " + f.describe() +
+                             (n.is_ok() ? " (learner saved to " + diag + ")" : " (the learner could not be saved)"));
+  }
+
+  void log_episode(uint32_t episode, const EpisodeRecord& r) {
     const auto now = Clock::now();
-    const double wall = wall_before + std::chrono::duration<double>(now - started).count();
+    wall_now_ = wall_before_ + std::chrono::duration<double>(now - started_).count();
+    char row[512];
     std::snprintf(row, sizeof(row), "%u,%lld,%d,%d,%.6f,%d,%.6f,%.6g,%.6g,%llu,%llu,%.3f\n", episode,
-                  static_cast<long long>(setup.index), blocked ? 1 : 0, env.info().step, ret, reached ? 1 : 0,
-                  static_cast<double>(agent.epsilon()), trained ? loss_sum / trained : 0.0,
-                  trained ? norm_sum / trained : 0.0, static_cast<unsigned long long>(agent.env_steps()),
-                  static_cast<unsigned long long>(agent.grad_steps()), wall);
-    csv.append(row);
+                  static_cast<long long>(r.config_index), r.blocked ? 1 : 0, env_.info().step, r.ret,
+                  r.reached ? 1 : 0, static_cast<double>(agent_.epsilon()), r.mean_loss, r.mean_grad_norm,
+                  static_cast<unsigned long long>(agent_.env_steps()),
+                  static_cast<unsigned long long>(agent_.grad_steps()), wall_now_);
+    csv_->append(row);
+    recent_returns_.push_back(r.ret);
+    recent_reached_.push_back(r.reached ? 1 : 0);
+    recent_wall_.push_back(std::chrono::duration<double>(now - last_episode_end_).count());
+    last_episode_end_ = now;
+    if (recent_returns_.size() > 50) recent_returns_.pop_front(), recent_reached_.pop_front(), recent_wall_.pop_front();
+  }
 
-    recent_returns.push_back(ret);
-    recent_reached.push_back(reached ? 1 : 0);
-    recent_wall.push_back(std::chrono::duration<double>(now - last_episode_end).count());
-    last_episode_end = now;
-    if (recent_returns.size() > 50) recent_returns.pop_front(), recent_reached.pop_front(), recent_wall.pop_front();
-
-    if (episode % config.checkpoint_every == 0 || episode == config.episodes) write_model(episode);
-    const bool stopping = hooks.stop && hooks.stop->load();
+  void write_checkpoints_after(uint32_t episode) {
+    if (episode % config_.checkpoint_every == 0 || episode == config_.episodes) write_model(episode);
+    const bool stopping = hooks_.stop && hooks_.stop->load();
     // (No state after the last episode: the run is complete and its states are removed.)
-    if ((episode % config.resume_every == 0 && episode < config.episodes) || stopping) write_state(episode, wall);
+    if ((episode % config_.resume_every == 0 && episode < config_.episodes) || stopping)
+      write_state(episode, wall_now_);
+  }
 
-    if (hooks.progress) {
-      double mean_ret = 0, mean_wall = 0;
-      int reached_n = 0;
-      for (size_t i = 0; i < recent_returns.size(); ++i)
-        mean_ret += recent_returns[i], mean_wall += recent_wall[i], reached_n += recent_reached[i];
-      mean_ret /= recent_returns.size();
-      mean_wall /= recent_wall.size();
-      const double this_wall = std::chrono::duration<double>(now - started).count();
-      const double sps = this_wall > 0 ? (agent.env_steps() - steps_at_start) / this_wall : 0.0;
-      char line[256];
-      std::snprintf(line, sizeof(line),
-                    "train %s seed %llu: episode %u/%u  %.0f steps/s  eps %.3f  last %zu: return %.2f reached %.0f%%  ETA %s",
-                    config.task.c_str(), static_cast<unsigned long long>(config.seed), episode, config.episodes, sps,
-                    static_cast<double>(agent.epsilon()), recent_returns.size(), mean_ret,
-                    100.0 * reached_n / recent_returns.size(),
-                    host::format_duration(mean_wall * (config.episodes - episode)).c_str());
-      hooks.progress->update(line, episode == config.episodes);
+  void write_state(uint32_t episode, double train_wall) {
+    if (state_buffer_.empty()) state_buffer_.resize(rl::DqnAgent::state_blob_bytes(shape_, dqn_, true));
+    const Result<size_t> n = agent_.save(Span<uint8_t>(state_buffer_.data(), state_buffer_.size()), true);
+    if (!n.is_ok()) throw std::runtime_error(std::string("saving the learner: ") + n.status().message());
+    host::make_directories(dir_.file("state"));
+    const std::string path = dir_.file(RunDir::resume_name(episode));
+    // The log's rows up to this state reach the disk before the state does.
+    csv_->flush();
+    nlohmann::json meta = {{"episode", episode}, {"train_wall_s", train_wall}};
+    // The state first, then its note of the wall time: a failed or killed write never leaves
+    // a note without its state (a state without its note only loses the wall-time count).
+    host::write_file_atomic(path, state_buffer_.data(), n.value());
+    host::write_text_atomic(state_meta_name(path), meta.dump() + "\n");
+    // Keep the newest two: the previous one is the fallback if this one is ever torn.
+    const std::vector<CheckpointFile> all = dir_.resume_states();
+    for (size_t i = 0; i + 2 < all.size(); ++i) {
+      fs::remove(state_meta_name(all[i].path));  // the note first: a kill between leaves a state, not a lone note
+      fs::remove(all[i].path);
     }
   }
-  out.episodes_done = episode;
-  out.env_steps = agent.env_steps();
-  out.grad_steps = agent.grad_steps();
-  out.wall_s = std::chrono::duration<double>(Clock::now() - started).count();
-  out.train_wall_s = wall_before + out.wall_s;
-  if (episode == config.episodes && !out.interrupted) {
-    csv.flush();
-    nlohmann::json summary = {{"episodes", episode},
-                              {"env_steps", agent.env_steps()},
-                              {"grad_steps", agent.grad_steps()},
-                              {"train_wall_s", out.train_wall_s},
-                              {"env_steps_per_s", out.train_wall_s > 0 ? agent.env_steps() / out.train_wall_s : 0.0},
-                              {"final_checkpoint", RunDir::checkpoint_name(episode)}};
-    host::write_text_atomic(dir.file("train_summary.json"), summary.dump(2) + "\n");
-    // The resume states (the replay makes them ~0.6 GB) are not needed once training ended.
-    remove_resume_files(dir);
-    out.completed = true;
+
+  void write_model(uint32_t episode) {
+    host::make_directories(dir_.file("checkpoints"));
+    host::CnnModel m;
+    m.shape = shape_;
+    m.params.assign(agent_.online(), agent_.online() + shape_.param_floats());
+    host::write_cnn_model(dir_.file(RunDir::checkpoint_name(episode)), m);
   }
-  return out;
+
+  void report_progress(uint32_t episode) {
+    if (!hooks_.progress) return;
+    double mean_ret = 0, mean_wall = 0;
+    int reached_n = 0;
+    for (size_t i = 0; i < recent_returns_.size(); ++i)
+      mean_ret += recent_returns_[i], mean_wall += recent_wall_[i], reached_n += recent_reached_[i];
+    mean_ret /= recent_returns_.size();
+    mean_wall /= recent_wall_.size();
+    const double this_wall = std::chrono::duration<double>(last_episode_end_ - started_).count();
+    const double sps = this_wall > 0 ? (agent_.env_steps() - steps_at_start_) / this_wall : 0.0;
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "train %s seed %llu: episode %u/%u  %.0f steps/s  eps %.3f  last %zu: return %.2f reached %.0f%%  ETA %s",
+                  config_.task.c_str(), static_cast<unsigned long long>(config_.seed), episode, config_.episodes, sps,
+                  static_cast<double>(agent_.epsilon()), recent_returns_.size(), mean_ret,
+                  100.0 * reached_n / recent_returns_.size(),
+                  host::format_duration(mean_wall * (config_.episodes - episode)).c_str());
+    hooks_.progress->update(line, episode == config_.episodes);
+  }
+
+  // The outcome; after the last episode train_summary.json, and the resume states go.
+  TrainOutcome finish(uint32_t episode) {
+    out_.episodes_done = episode;
+    out_.env_steps = agent_.env_steps();
+    out_.grad_steps = agent_.grad_steps();
+    out_.wall_s = std::chrono::duration<double>(Clock::now() - started_).count();
+    out_.train_wall_s = wall_before_ + out_.wall_s;
+    if (episode == config_.episodes && !out_.interrupted) {
+      csv_->flush();
+      nlohmann::json summary = {{"episodes", episode},
+                                {"env_steps", agent_.env_steps()},
+                                {"grad_steps", agent_.grad_steps()},
+                                {"train_wall_s", out_.train_wall_s},
+                                {"env_steps_per_s", out_.train_wall_s > 0 ? agent_.env_steps() / out_.train_wall_s : 0.0},
+                                {"final_checkpoint", RunDir::checkpoint_name(episode)}};
+      host::write_text_atomic(dir_.file("train_summary.json"), summary.dump(2) + "\n");
+      // The resume states (the replay makes them ~0.6 GB) are not needed once training ended.
+      remove_resume_files(dir_);
+      out_.completed = true;
+    }
+    return out_;
+  }
+
+  const TrainConfig& config_;
+  RunDir& dir_;
+  const TrainHooks& hooks_;
+  const Clock::time_point started_;
+  TrainOutcome out_;
+  rl::DqnConfig dqn_;
+  nn::CnnShape shape_;
+  std::unique_ptr<SourceFeatures> features_;
+  sim::ConfigSets sets_;
+  std::unique_ptr<TrainingEpisodes> episodes_;
+  std::unique_ptr<host::ThreadPool> pool_;
+  std::vector<uint8_t> memory_;
+  std::unique_ptr<Arena> arena_;
+  rl::DqnAgent agent_;
+  std::unique_ptr<EpisodeLog> csv_;
+  std::vector<uint8_t> state_buffer_;
+  std::vector<float> extra_now_, extra_next_, q_check_;
+  const float* last_extra_ = nullptr;
+  const NanInjection inject_ = NanInjection::from_environment();
+  sim::Env env_;
+  double wall_before_ = 0.0, wall_now_ = 0.0;
+  uint64_t steps_at_start_ = 0;
+  Clock::time_point last_episode_end_;
+  std::deque<double> recent_returns_, recent_wall_;
+  std::deque<int> recent_reached_;
+};
+
+}  // namespace
+
+TrainOutcome train(const TrainConfig& config, RunDir& dir, const TrainHooks& hooks) {
+  return DqnTrainingRun(config, dir, hooks).run();
 }
 
 }  // namespace experiment
