@@ -125,6 +125,26 @@ slowfeat_test(net_io_test
   SOURCES host_sim/net_io_test.cpp
   LIBS firmware_core host_net host_io)
 target_include_directories(net_io_test PRIVATE nn)
+# `slowfeat quant` on the host: record frames, export the compact golden network to int8 on
+# them, compare int8 with float per task; a task file of the wrong length is refused naming it.
+set(QUANT_CLI ${CMAKE_CURRENT_BINARY_DIR}/app_quant)
+add_test(NAME app.quant.record COMMAND slowfeat quant record --out ${QUANT_CLI}/frames --frames-per-task 16 --seed 3)
+set_tests_properties(app.quant.record PROPERTIES FIXTURES_SETUP quant_frames
+  PASS_REGULAR_EXPRESSION "quant record: 32 frames")
+add_test(NAME app.quant.export
+  COMMAND slowfeat export ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights --quantize int8
+          --calibration ${QUANT_CLI}/frames/frames.npy --out ${QUANT_CLI}/int8)
+set_tests_properties(app.quant.export PROPERTIES FIXTURES_REQUIRED quant_frames FIXTURES_SETUP quant_model)
+add_test(NAME app.quant.compare
+  COMMAND slowfeat quant compare ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights --model ${QUANT_CLI}/int8/policy.sfb
+          --frames ${QUANT_CLI}/frames/frames.npy --tasks ${QUANT_CLI}/frames/task.npy --json ${QUANT_CLI}/compare.json)
+set_tests_properties(app.quant.compare PROPERTIES FIXTURES_REQUIRED "quant_frames;quant_model"
+  PASS_REGULAR_EXPRESSION "32 frames, greedy agreement [01][.][0-9]+.*primary +16 frames.*secondary +16 frames")
+add_test(NAME app.quant.compare_refuses_a_short_task_file
+  COMMAND slowfeat quant compare ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights --model ${QUANT_CLI}/int8/policy.sfb
+          --frames ${QUANT_CLI}/frames/frames.npy --tasks ${QUANT_CLI}/frames/lengths.npy)
+set_tests_properties(app.quant.compare_refuses_a_short_task_file PROPERTIES FIXTURES_REQUIRED "quant_frames;quant_model"
+  PASS_REGULAR_EXPRESSION "slowfeat: error: --tasks '[^']*lengths.npy': expected 32 int32 task ids, got 2")
 # `slowfeat net forward` on the golden frames, and a bad input that must fail.
 add_test(NAME app.net.forward
          COMMAND slowfeat net forward --weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights

@@ -60,15 +60,7 @@ void run_record(const QuantOptions& o) {
   r.random_fraction = o.random_fraction;
   const host::RecordedFrames rec = host::record_frames(r);
   const size_t n = rec.frames.count;
-  host::make_directories(o.out);
-  host::write_npy<uint8_t>(o.out + "/frames.npy", {n, 64, 64, 3}, rec.frames.data.data());
-  host::write_npy<int32_t>(o.out + "/task.npy", {n}, rec.task.data());
-  host::write_npy<int32_t>(o.out + "/episode.npy", {n}, rec.episode.data());
-  host::write_npy<int32_t>(o.out + "/action.npy", {n}, rec.action.data());
-  host::write_npy<double>(o.out + "/reward.npy", {n}, rec.reward.data());
-  host::write_npy(o.out + "/terminated.npy", "|b1", {n}, rec.terminated.data(), n);
-  host::write_npy(o.out + "/truncated.npy", "|b1", {n}, rec.truncated.data(), n);
-  host::write_npy<int32_t>(o.out + "/lengths.npy", {rec.lengths.size()}, rec.lengths.data());
+  host::write_recorded_frames(rec, o.out);
   std::printf("quant record: %zu frames, %zu episodes (%s, %zu per task, seed %llu) -> "
               "%s/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy\n", n, rec.lengths.size(),
               o.task.c_str(), o.frames_per_task, static_cast<unsigned long long>(o.seed), o.out.c_str());
@@ -90,84 +82,36 @@ void run_forward(const QuantOptions& o) {
               o.raw.c_str());
 }
 
-nlohmann::json agreement_json(const host::Agreement& a) {
-  return {{"frames", a.frames}, {"greedy_action_agreement", a.agreement()}, {"max_abs_q_error", a.max_abs_q_error},
-          {"mean_abs_q_error", a.mean_abs_q_error}, {"max_abs_q", a.q_range}};
-}
-
-// How hard the agreement test is: a policy that always picks one action agrees trivially. The
-// share of the float policy's most common greedy action, and the frames whose float top-2
-// margin is below twice the largest int8 Q error (where rounding could flip the choice).
-struct Difficulty {
-  uint32_t common_action = 0;
-  double common_share = 0.0;
-  size_t close_calls = 0;
-};
-Difficulty difficulty(const host::PolicyOutputs& flt, double max_err) {
-  Difficulty d;
-  std::vector<size_t> count(flt.actions, 0);
-  for (uint32_t g : flt.greedy) ++count[g];
-  for (uint32_t a = 0; a < flt.actions; ++a)
-    if (count[a] > count[d.common_action]) d.common_action = a;
-  d.common_share = flt.greedy.empty() ? 0.0 : static_cast<double>(count[d.common_action]) / flt.greedy.size();
-  for (size_t i = 0; i < flt.greedy.size(); ++i) {
-    float best = -3e38f, second = -3e38f;
-    for (uint32_t a = 0; a < flt.actions; ++a) {
-      const float q = flt.q[i * flt.actions + a];
-      if (q > best) second = best, best = q;
-      else if (q > second) second = q;
-    }
-    d.close_calls += (best - second) < 2.0 * max_err ? 1 : 0;
-  }
-  return d;
-}
-
-// Rows of `o` whose task is t.
-host::PolicyOutputs subset(const host::PolicyOutputs& o, const std::vector<int32_t>& task, int32_t t) {
-  host::PolicyOutputs s;
-  s.actions = o.actions;
-  for (size_t i = 0; i < task.size(); ++i) {
-    if (task[i] != t) continue;
-    s.greedy.push_back(o.greedy[i]);
-    s.q.insert(s.q.end(), o.q.begin() + i * o.actions, o.q.begin() + (i + 1) * o.actions);
-  }
-  return s;
-}
-
 void run_compare(const QuantOptions& o) {
   const host::FloatPolicyHost flt = host::load_float_policy(host::resolve_policy_source(o.input));
   const host::QuantPolicyHost q = host::QuantPolicyHost::read(o.model);
   const host::Frames frames = host::read_frames(o.frames, flt.net.shape);
-  if (q.policy().net.shape.actions != flt.net.shape.actions || q.policy().transfer != flt.transfer)
-    throw std::runtime_error("--model '" + o.model + "' is not a quantisation of " + flt.description);
-  const host::PolicyOutputs a = host::int8_forward(q.policy(), frames);
-  const host::PolicyOutputs b = host::float_forward(flt, frames);
-  const host::Agreement all = host::compare(a, b);
-  nlohmann::json j = {{"policy", flt.description}, {"model", o.model}, {"frames_file", o.frames}, {"all", agreement_json(all)}};
-  const Difficulty diff = difficulty(b, all.max_abs_q_error);
-  j["float_most_common_action"] = {{"action", diff.common_action}, {"share", diff.common_share}};
-  j["close_calls"] = diff.close_calls;
+  std::vector<int32_t> task;
+  if (!o.tasks.empty()) {
+    const host::NpyArray t = host::read_npy(o.tasks);
+    if (!t.holds<int32_t>()) throw std::runtime_error("--tasks '" + o.tasks + "': expected int32 task ids");
+    const int32_t* tp = t.data<int32_t>(o.tasks);
+    task.assign(tp, tp + t.size());
+  }
+  const host::Int8FloatComparison c =
+      host::compare_int8_with_float(flt, q, o.model, frames, o.tasks.empty() ? nullptr : &task, o.tasks);
+  const host::Agreement& all = c.all;
   std::printf("quant compare: %zu frames, greedy agreement %.4f (%zu differ), |dQ| max %.4g mean %.4g (max |Q| %.4g)\n",
               all.frames, all.agreement(), all.frames - all.same_action, all.max_abs_q_error, all.mean_abs_q_error,
               all.q_range);
   std::printf("  float policy: action %u on %.1f%% of frames; %zu frames with a top-2 margin below 2 max |dQ|\n",
-              diff.common_action, 100.0 * diff.common_share, diff.close_calls);
-  if (!o.tasks.empty()) {
-    const host::NpyArray t = host::read_npy(o.tasks);
-    if (!t.holds<int32_t>() || t.size() != frames.count)
-      throw std::runtime_error("--tasks '" + o.tasks + "': expected " + std::to_string(frames.count) + " int32 task ids");
-    const int32_t* tp = t.data<int32_t>(o.tasks);
-    const std::vector<int32_t> task(tp, tp + t.size());
-    for (int32_t id = 0; id < 2; ++id) {
-      const host::Agreement g = host::compare(subset(a, task, id), subset(b, task, id));
-      if (g.frames == 0) continue;
-      const char* name = id == 0 ? "primary" : "secondary";
-      j[name] = agreement_json(g);
-      std::printf("  %-9s %zu frames, greedy agreement %.4f, |dQ| max %.4g mean %.4g\n", name, g.frames, g.agreement(),
-                  g.max_abs_q_error, g.mean_abs_q_error);
-    }
+              c.difficulty.common_action, 100.0 * c.difficulty.common_share, c.difficulty.close_calls);
+  for (int id = 0; id < 2; ++id) {
+    const host::Agreement& g = c.per_task[id];
+    if (g.frames == 0) continue;
+    std::printf("  %-9s %zu frames, greedy agreement %.4f, |dQ| max %.4g mean %.4g\n", id == 0 ? "primary" : "secondary",
+                g.frames, g.agreement(), g.max_abs_q_error, g.mean_abs_q_error);
   }
-  if (!o.json.empty()) host::write_text_atomic(o.json, j.dump(1) + "\n");
+  if (!o.json.empty()) {
+    nlohmann::json j = {{"policy", flt.description}, {"model", o.model}, {"frames_file", o.frames}};
+    j.update(host::to_json(c));
+    host::write_text_atomic(o.json, j.dump(1) + "\n");
+  }
 }
 
 void print_eval_row(const char* label, const nlohmann::json& t) {

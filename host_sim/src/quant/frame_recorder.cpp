@@ -4,6 +4,8 @@
 #include <stdexcept>
 
 #include "slowfeat/core/rng.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/npy.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/env.h"
 
@@ -51,6 +53,19 @@ RecordedFrames record_frames(const RecordOptions& o) {
   }
   r.frames.count = r.task.size();
   return r;
+}
+
+void write_recorded_frames(const RecordedFrames& r, const std::string& dir) {
+  const size_t n = r.frames.count;
+  make_directories(dir);
+  write_npy<uint8_t>(dir + "/frames.npy", {n, 64, 64, 3}, r.frames.data.data());
+  write_npy<int32_t>(dir + "/task.npy", {n}, r.task.data());
+  write_npy<int32_t>(dir + "/episode.npy", {n}, r.episode.data());
+  write_npy<int32_t>(dir + "/action.npy", {n}, r.action.data());
+  write_npy<double>(dir + "/reward.npy", {n}, r.reward.data());
+  write_npy(dir + "/terminated.npy", "|b1", {n}, r.terminated.data(), n);
+  write_npy(dir + "/truncated.npy", "|b1", {n}, r.truncated.data(), n);
+  write_npy<int32_t>(dir + "/lengths.npy", {r.lengths.size()}, r.lengths.data());
 }
 
 }  // namespace host

@@ -374,6 +374,74 @@ Agreement compare(const PolicyOutputs& a, const PolicyOutputs& b) {
   return g;
 }
 
+AgreementDifficulty agreement_difficulty(const PolicyOutputs& flt, double max_abs_q_error) {
+  AgreementDifficulty d;
+  std::vector<size_t> count(flt.actions, 0);
+  for (uint32_t g : flt.greedy) ++count[g];
+  for (uint32_t a = 0; a < flt.actions; ++a)
+    if (count[a] > count[d.common_action]) d.common_action = a;
+  d.common_share = flt.greedy.empty() ? 0.0 : static_cast<double>(count[d.common_action]) / flt.greedy.size();
+  for (size_t i = 0; i < flt.greedy.size(); ++i) {
+    float best = -3e38f, second = -3e38f;
+    for (uint32_t a = 0; a < flt.actions; ++a) {
+      const float q = flt.q[i * flt.actions + a];
+      if (q > best) second = best, best = q;
+      else if (q > second) second = q;
+    }
+    d.close_calls += (best - second) < 2.0 * max_abs_q_error ? 1 : 0;
+  }
+  return d;
+}
+
+namespace {
+
+// Rows of `o` whose task is t.
+PolicyOutputs rows_of_task(const PolicyOutputs& o, const std::vector<int32_t>& task, int32_t t) {
+  PolicyOutputs s;
+  s.actions = o.actions;
+  for (size_t i = 0; i < task.size(); ++i) {
+    if (task[i] != t) continue;
+    s.greedy.push_back(o.greedy[i]);
+    s.q.insert(s.q.end(), o.q.begin() + i * o.actions, o.q.begin() + (i + 1) * o.actions);
+  }
+  return s;
+}
+
+nlohmann::json agreement_json(const Agreement& a) {
+  return {{"frames", a.frames}, {"greedy_action_agreement", a.agreement()}, {"max_abs_q_error", a.max_abs_q_error},
+          {"mean_abs_q_error", a.mean_abs_q_error}, {"max_abs_q", a.q_range}};
+}
+
+}  // namespace
+
+Int8FloatComparison compare_int8_with_float(const FloatPolicyHost& flt, const QuantPolicyHost& q,
+                                            const std::string& model_path, const Frames& frames,
+                                            const std::vector<int32_t>* tasks, const std::string& tasks_file) {
+  if (q.policy().net.shape.actions != flt.net.shape.actions || q.policy().transfer != flt.transfer)
+    throw std::runtime_error("--model '" + model_path + "' is not a quantisation of " + flt.description);
+  if (tasks && tasks->size() != frames.count)
+    throw std::runtime_error("--tasks '" + tasks_file + "': expected " + std::to_string(frames.count) +
+                             " int32 task ids, got " + std::to_string(tasks->size()));
+  const PolicyOutputs a = int8_forward(q.policy(), frames);
+  const PolicyOutputs b = float_forward(flt, frames);
+  Int8FloatComparison c;
+  c.all = compare(a, b);
+  c.difficulty = agreement_difficulty(b, c.all.max_abs_q_error);
+  if (tasks)
+    for (int32_t id = 0; id < 2; ++id) c.per_task[id] = compare(rows_of_task(a, *tasks, id), rows_of_task(b, *tasks, id));
+  return c;
+}
+
+nlohmann::json to_json(const Int8FloatComparison& c) {
+  nlohmann::json j = {{"all", agreement_json(c.all)},
+                      {"float_most_common_action",
+                       {{"action", c.difficulty.common_action}, {"share", c.difficulty.common_share}}},
+                      {"close_calls", c.difficulty.close_calls}};
+  for (int id = 0; id < 2; ++id)
+    if (c.per_task[id].frames) j[id == 0 ? "primary" : "secondary"] = agreement_json(c.per_task[id]);
+  return j;
+}
+
 std::vector<uint8_t> raw_outputs(const PolicyOutputs& o) {
   const size_t n = o.greedy.size();
   const size_t per = o.actions * sizeof(int32_t) + o.hidden + o.features;

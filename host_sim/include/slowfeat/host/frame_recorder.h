@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "slowfeat/host/quant_policy.h"
@@ -36,6 +37,10 @@ struct RecordedFrames {
 };
 
 RecordedFrames record_frames(const RecordOptions& o);
+
+// Writes DIR/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy (creating
+// DIR), the layout of `slowfeat quant record`.
+void write_recorded_frames(const RecordedFrames& r, const std::string& dir);
 
 }  // namespace host
 }  // namespace sf

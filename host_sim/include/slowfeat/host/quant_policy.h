@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "slowfeat/features/projection.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/quant/kernels.h"
@@ -106,6 +108,33 @@ struct Agreement {
   double agreement() const { return frames ? static_cast<double>(same_action) / frames : 0.0; }
 };
 Agreement compare(const PolicyOutputs& int8, const PolicyOutputs& flt);
+
+// How hard an agreement test is: a policy that always picks one action agrees trivially.
+// The share of the float policy's most common greedy action, and the frames whose float
+// top-2 margin is below twice the largest int8 Q error (where rounding could flip the choice).
+struct AgreementDifficulty {
+  uint32_t common_action = 0;
+  double common_share = 0.0;
+  size_t close_calls = 0;
+};
+AgreementDifficulty agreement_difficulty(const PolicyOutputs& flt, double max_abs_q_error);
+
+// The int8 policy against its float original on the same frames (`slowfeat quant compare`):
+// over all frames, and per task when the frames' task ids are given (0 primary, 1 secondary;
+// a task without frames has frames == 0).
+struct Int8FloatComparison {
+  Agreement all;
+  AgreementDifficulty difficulty;
+  Agreement per_task[2];
+};
+// Throws naming `model_path` unless `q` is a quantisation of `flt`, and naming `tasks_file`
+// unless `tasks` (when not null) has one id per frame.
+Int8FloatComparison compare_int8_with_float(const FloatPolicyHost& flt, const QuantPolicyHost& q,
+                                            const std::string& model_path, const Frames& frames,
+                                            const std::vector<int32_t>* tasks, const std::string& tasks_file);
+// {"all": {frames, greedy_action_agreement, max_abs_q_error, mean_abs_q_error, max_abs_q},
+//  "float_most_common_action", "close_calls", "primary"/"secondary" when measured}
+nlohmann::json to_json(const Int8FloatComparison& c);
 
 // The raw per-frame record the controller writes (q_acc int32[actions], hidden int8[hidden],
 // features int8[features], little-endian), for bit-exact comparisons with the board.
