@@ -9,7 +9,7 @@
 #include "tile_kernels.h"
 #endif
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -60,7 +60,7 @@ void gather_stride2(const float* src, float* out, uint32_t count) {
   for (; j < count; ++j) out[j] = src[2 * j];
 }
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
 // The paper network's convolutions (3x3, stride 2, pad 1, in_w = 2 out_w, out_w a multiple
 // of 8): the three kw rows of a (ci, kh) patch row all read the same input row ih, at
 // 2 ow - 1, 2 ow, 2 ow + 1. One pass splits the input row into its odd and even columns:
@@ -70,6 +70,9 @@ bool im2col_s2k3_applies(const Conv2dDims& d) {
   return d.kernel == 3 && d.stride == 2 && d.pad == 1 && d.in_w == 2 * d.out_w() && d.out_w() % 8 == 0 &&
          d.in_h == 2 * d.out_h();
 }
+#endif
+
+#if defined(__AVX512F__)
 
 void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
   const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
@@ -120,6 +123,55 @@ void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_c
     }
   }
 }
+#elif defined(__AVX2__)
+// The same split in 8 lanes (hosts without AVX-512; the generic loop below took a fifth of
+// the paper network's train step there): 16 input floats -> 8 even and 8 odd columns.
+void im2col_s2k3(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_count, float* col, size_t ld) {
+  const uint32_t oh_n = d.out_h(), ow_n = d.out_w();
+  const size_t plane = static_cast<size_t>(d.in_h) * d.in_w;
+  const __m256i rotate = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);  // lane i <- lane i - 1
+  const __m256 zero = _mm256_setzero_ps();
+  for (uint32_t ci = 0; ci < d.in_c; ++ci) {
+    for (uint32_t kh = 0; kh < 3; ++kh) {
+      float* r0 = col + (static_cast<size_t>(ci) * 3 + kh) * 3 * ld;
+      float* r1 = r0 + ld;
+      float* r2 = r1 + ld;
+      for (uint32_t n = 0; n < n_count; ++n) {
+        const float* src_plane = in + (static_cast<size_t>(ci) * d.batch + n0 + n) * plane;
+        for (uint32_t oh = 0; oh < oh_n; ++oh) {
+          const size_t at = (static_cast<size_t>(n) * oh_n + oh) * ow_n;
+          const int64_t ih = static_cast<int64_t>(2 * oh + kh) - 1;
+          if (ih < 0 || ih >= static_cast<int64_t>(d.in_h)) {
+            for (uint32_t j = 0; j < ow_n; j += 8) {
+              _mm256_storeu_ps(r0 + at + j, zero);
+              _mm256_storeu_ps(r1 + at + j, zero);
+              _mm256_storeu_ps(r2 + at + j, zero);
+            }
+            continue;
+          }
+          const float* src = src_plane + static_cast<size_t>(ih) * d.in_w;
+          __m256 prev = zero;  // odd half of the previous step, rotated (left padding at first)
+          for (uint32_t j = 0; j < ow_n; j += 8) {
+            const __m256 a = _mm256_loadu_ps(src + 2 * j);
+            const __m256 b = _mm256_loadu_ps(src + 2 * j + 8);
+            // shuffle_ps works within 128-bit halves: [a0 a2 b0 b2 | a4 a6 b4 b6]; the 64-bit
+            // permute (0, 2, 1, 3) puts the pairs in order.
+            const __m256 ev = _mm256_castpd_ps(
+                _mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xd8));
+            const __m256 od = _mm256_castpd_ps(
+                _mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xd8));
+            // [prev[7], od[0 .. 6]]: src[2 ow - 1].
+            const __m256 od_rot = _mm256_permutevar8x32_ps(od, rotate);
+            _mm256_storeu_ps(r0 + at + j, _mm256_blend_ps(od_rot, prev, 0x01));
+            _mm256_storeu_ps(r1 + at + j, ev);
+            _mm256_storeu_ps(r2 + at + j, od);
+            prev = od_rot;
+          }
+        }
+      }
+    }
+  }
+}
 #endif
 
 }  // namespace
@@ -128,7 +180,7 @@ void im2col_f32(const Conv2dDims& d, const float* in, uint32_t n0, uint32_t n_co
   if (!conv_dims_ok(d) || in == nullptr || col == nullptr || n0 > d.batch || n_count > d.batch - n0 ||
       ld < static_cast<size_t>(n_count) * d.out_h() * d.out_w())
     return;
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
   if (im2col_s2k3_applies(d)) {
     im2col_s2k3(d, in, n0, n_count, col, ld);
     return;

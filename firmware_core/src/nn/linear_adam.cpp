@@ -9,6 +9,10 @@
 #include <immintrin.h>
 
 #include "adam_avx512.h"
+#elif defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+
+#include "adam_avx2.h"
 #endif
 
 namespace sf {
@@ -149,6 +153,85 @@ void update(const AdamCoefficients& coef, float grad_scale, const LinearGradFact
       const uint32_t left = f.in - c0;
       const int nv = left >= 16u * kVectors ? kVectors : static_cast<int>((left + 15) / 16);
       dispatch<kRows, kVectors>(nr, nv, k, f, w, m, v, r0, c0, lanes(left - 16u * (nv - 1)));
+    }
+  }
+}
+#elif defined(__AVX2__) && defined(__FMA__)
+// The same register tiles in 8 lanes, for hosts without AVX-512 (the portable loop below,
+// which walks the batch once per weight with strided loads, made this pass 77 % of the
+// paper network's train step there). The per-element arithmetic is the AVX-512 tile's: one
+// FMA per sample in sample order from zero, then adam8_of.
+template <int R, int V>
+inline void linear_grad_tile8(const LinearGradFactors& f, uint32_t r0, uint32_t c0, __m256i last, bool partial,
+                              __m256 (&acc)[R][V]) {
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r)
+#pragma GCC unroll 8
+    for (int c = 0; c < V; ++c) acc[r][c] = _mm256_setzero_ps();
+  const size_t ldx = f.x_stride(), ldy = f.y_stride();
+  for (uint32_t p = 0; p < f.parts; ++p) {
+    const float* x = f.x[p] + c0;
+    const float* dy = f.dy[p] + r0;
+    for (uint32_t s = 0; s < f.n[p]; ++s) {
+      __m256 b[V];
+#pragma GCC unroll 8
+      for (int c = 0; c < V; ++c) b[c] = c + 1 < V || !partial ? _mm256_loadu_ps(x + 8 * c) : _mm256_maskload_ps(x + 8 * c, last);
+#pragma GCC unroll 8
+      for (int r = 0; r < R; ++r) {
+        const __m256 a = _mm256_broadcast_ss(dy + r);
+#pragma GCC unroll 8
+        for (int c = 0; c < V; ++c) acc[r][c] = _mm256_fmadd_ps(a, b[c], acc[r][c]);
+      }
+      x += ldx;
+      dy += ldy;
+    }
+  }
+}
+
+template <int R, int V>
+void tile8(const AdamLanes8& k, const LinearGradFactors& f, float* w, float* m, float* v, uint32_t r0, uint32_t c0,
+           __m256i last, bool partial) {
+  __m256 acc[R][V];
+  linear_grad_tile8<R, V>(f, r0, c0, last, partial, acc);
+  const size_t in = f.in;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) {
+    const size_t at = static_cast<size_t>(r0 + r) * in + c0;
+#pragma GCC unroll 8
+    for (int c = 0; c < V; ++c) {
+      const size_t i = at + 8 * c;
+      if (c + 1 < V || !partial)
+        adam8_of(k, w + i, acc[r][c], m + i, v + i);
+      else
+        adam8_of_masked(k, w + i, acc[r][c], m + i, v + i, last);
+    }
+  }
+}
+
+template <int R, int V>
+void dispatch8(int r, int c, const AdamLanes8& k, const LinearGradFactors& f, float* w, float* m, float* v,
+               uint32_t r0, uint32_t c0, __m256i last, bool partial) {
+  if constexpr (R > 1) {
+    if (r < R) return dispatch8<R - 1, V>(r, c, k, f, w, m, v, r0, c0, last, partial);
+  }
+  if constexpr (V > 1) {
+    if (c < V) return dispatch8<R, V - 1>(r, c, k, f, w, m, v, r0, c0, last, partial);
+  }
+  tile8<R, V>(k, f, w, m, v, r0, c0, last, partial);
+}
+
+// 4 x 2 vectors: 8 accumulators, 2 rows of x and a broadcast fit AVX2's 16 registers.
+constexpr int kRows = 4, kVectors = 2;
+void update(const AdamCoefficients& coef, float grad_scale, const LinearGradFactors& f, float* w, float* m, float* v,
+            uint32_t row0, uint32_t row1) {
+  const AdamLanes8 k(coef, grad_scale);
+  for (uint32_t r0 = row0; r0 < row1; r0 += kRows) {
+    const int nr = row1 - r0 >= static_cast<uint32_t>(kRows) ? kRows : static_cast<int>(row1 - r0);
+    for (uint32_t c0 = 0; c0 < f.in; c0 += 8 * kVectors) {
+      const uint32_t left = f.in - c0;
+      const int nv = left >= 8u * kVectors ? kVectors : static_cast<int>((left + 7) / 8);
+      const uint32_t tail = left - 8u * (nv - 1);  // lanes of the last vector, 1..8
+      dispatch8<kRows, kVectors>(nr, nv, k, f, w, m, v, r0, c0, lane_mask8(tail), tail < 8);
     }
   }
 }
