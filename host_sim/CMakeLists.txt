@@ -1,15 +1,15 @@
 # host_sim: the planar UR10 twin, host I/O and the `slowfeat` experiment program.
 add_library(host_io STATIC
-  src/io/files.cpp
-  src/io/npy.cpp
+  src/host/files.cpp
+  src/host/npy.cpp
 )
 target_include_directories(host_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_io PUBLIC firmware_core PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
 
 # Host side of the network: the worker threads of a training step and the PyTorch (.npy) interchange.
 add_library(host_net STATIC
-  src/net/net_io.cpp
-  src/net/thread_pool.cpp
+  src/host/net_io.cpp
+  src/host/thread_pool.cpp
 )
 target_include_directories(host_net PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_net PUBLIC firmware_core host_io Threads::Threads PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
@@ -40,10 +40,10 @@ add_library(host_sim STATIC
   src/sim/world.cpp
   src/sim/rasterizer.cpp
   src/sim/env.cpp
-  src/io/png.cpp
-  src/io/gif.cpp
-  src/io/episode_writer.cpp
-  src/io/config_files.cpp
+  src/host/png.cpp
+  src/host/gif.cpp
+  src/sim/episode_writer.cpp
+  src/host/config_files.cpp
 )
 target_include_directories(host_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohmann_json::nlohmann_json
@@ -54,11 +54,11 @@ target_sources(slowfeat PRIVATE app/cmd_render.cpp app/cmd_rollout.cpp)
 # Shared by the `slowfeat` program and the Python module (python/), so both compute the same
 # bits: the feature fits and projection files, batched forward passes, and the episode
 # schedule and batched stepping of environments (VecEnv, behind slowfeat.TwinVecEnv).
-add_library(host_features STATIC src/features/feature_fit.cpp)
+add_library(host_features STATIC src/host/feature_fit.cpp)
 target_include_directories(host_features PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_features PUBLIC firmware_core host_io PRIVATE $<BUILD_INTERFACE:slowfeat_warnings>)
 target_link_libraries(slowfeat PRIVATE host_features)
-target_sources(host_net PRIVATE src/net/net_forward.cpp)
+target_sources(host_net PRIVATE src/host/net_forward.cpp)
 target_sources(host_sim PRIVATE src/sim/episode_source.cpp src/sim/vec_env.cpp)
 
 # The code revision every run directory records (re-read at every build, rewritten only when
@@ -94,7 +94,7 @@ add_library(host_experiment STATIC
   src/experiment/statistics.cpp
   src/experiment/analysis.cpp
   src/experiment/report.cpp
-  src/io/progress.cpp
+  src/host/progress.cpp
 )
 add_dependencies(host_experiment slowfeat_git_revision)
 target_include_directories(host_experiment PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -108,11 +108,11 @@ target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_c
 # The int8 policy on the host: run-directory resolution, calibration, quantisation, model files,
 # the C++ export, batched int8/float forwards, recorded frames (slowfeat export / quant).
 add_library(host_quant STATIC
-  src/quant/frame_recorder.cpp
-  src/quant/quant_codegen.cpp
-  src/quant/quant_export.cpp
-  src/quant/quant_evaluation.cpp
-  src/quant/quant_policy.cpp
+  src/host/frame_recorder.cpp
+  src/host/quant_codegen.cpp
+  src/host/quant_export.cpp
+  src/host/quant_evaluation.cpp
+  src/host/quant_policy.cpp
 )
 target_include_directories(host_quant PUBLIC include)
 target_link_libraries(host_quant PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)

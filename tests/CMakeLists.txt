@@ -222,7 +222,7 @@ set_tests_properties(app.numeric_fault_stops_job app.resource_faults PROPERTIES 
 slowfeat_test(thread_pool_test SOURCES host_sim/thread_pool_test.cpp LIBS host_net)
 slowfeat_test(job_runner_test
   SOURCES experiment/job_runner_test.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_runner.cpp
-          ${PROJECT_SOURCE_DIR}/host_sim/src/io/progress.cpp
+          ${PROJECT_SOURCE_DIR}/host_sim/src/host/progress.cpp
   LIBS host_io firmware_core nlohmann_json::nlohmann_json)
 
 # Fuzz targets of the readers of our formats (docs/fuzzing.md).

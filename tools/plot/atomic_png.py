@@ -1,5 +1,5 @@
 """Atomic figure files for the plotting tools, the discipline of the C++ side
-(host_sim/src/io/files.cpp, write_file_atomic): the figure goes to "<path>.tmp-<pid>" in the
+(host_sim/src/host/files.cpp, write_file_atomic): the figure goes to "<path>.tmp-<pid>" in the
 same directory, is flushed to the disk (fsync), renamed over <path> and the directory entry
 flushed, so a reader (report.md's links, a resumed run) sees the old figure or the whole new
 one, never a torn PNG; on any error the temporary is removed and the error propagates (a full
