@@ -44,6 +44,22 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 
 if(CMAKE_CROSSCOMPILING)
+  # examples/firmware as a user builds it: exported with the host program (the controller's
+  # policies come from the same one, firmware_core/targets/mps2_an500/controller.cmake),
+  # configured against the package, run under QEMU; the board's numbers are the host's.
+  if(SLOWFEAT_HOST_SLOWFEAT)
+    set(example_host_slowfeat ${SLOWFEAT_HOST_SLOWFEAT})
+  else()
+    set(example_host_slowfeat ${SLOWFEAT_HOST_BUILD_DIR}/host_sim/slowfeat)
+  endif()
+  add_test(NAME package.firmware_example
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/firmware_example.py ${example_host_slowfeat}
+                   ${CMAKE_TOOLCHAIN_FILE} ${package_prefix} ${PROJECT_SOURCE_DIR}/examples/firmware
+                   ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/weights ${PROJECT_SOURCE_DIR}/tests/data/cnn/compact/frames.npy
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware_example)
+  set_tests_properties(package.firmware_example PROPERTIES FIXTURES_REQUIRED slowfeat_package
+                       PASS_REGULAR_EXPRESSION "firmware example: [0-9]+ Q-values and action [0-9]+ equal to the host's: ok")
+
   # The package checks the consumer's target by its instructions, not by names: a Cortex-M7
   # toolchain that calls its processor "cortex-m7" is accepted; a Cortex-M4 hard-float one
   # is refused, naming the double-precision instructions it lacks.
