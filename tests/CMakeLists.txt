@@ -21,10 +21,15 @@ slowfeat_test(core_test
 slowfeat_test(no_heap_test SOURCES firmware_core/no_heap_test.cpp LIBS firmware_core slowfeat_alloc_counter)
 # Bad arguments for every public firmware_core entry point, and the check that each function
 # the library defines has such a case (docs/firmware.md, "Argument checks").
-slowfeat_test(entry_points_test SOURCES firmware_core/entry_points_test.cpp LIBS firmware_core)
+# One source per module of firmware_core/src (tests/firmware_core/entry_points/entry_points.h).
+slowfeat_test(entry_points_test
+  SOURCES firmware_core/entry_points/runner.cpp firmware_core/entry_points/core.cpp
+          firmware_core/entry_points/features.cpp firmware_core/entry_points/nn.cpp
+          firmware_core/entry_points/rl.cpp
+  LIBS firmware_core)
 add_test(NAME firmware_core.entry_points_listed
          COMMAND ${PROJECT_SOURCE_DIR}/tools/check_entry_point_cases.sh ${CMAKE_NM} $<TARGET_FILE:firmware_core>
-                 ${CMAKE_CURRENT_SOURCE_DIR}/firmware_core/entry_points_test.cpp)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/firmware_core/entry_points)
 slowfeat_test(npy_test SOURCES host_sim/npy_test.cpp LIBS host_io)
 
 # The command-line program: help, version and errors.

@@ -1,27 +1,35 @@
 #!/usr/bin/env bash
 # Every public firmware_core function must have a bad-argument case: fails when a function
 # that libfirmware_core.a defines (strong text symbols in namespace sf, outside anonymous and
-# detail namespaces) is named, in double quotes, in neither table of the test source
-# (kCases / kCannotFail in tests/firmware_core/entry_points_test.cpp).
+# detail namespaces) is named, in double quotes, in no case source: the tables kCases /
+# kCannotFail of tests/firmware_core/entry_points/*.cpp, one source per module.
 #
-#   tools/check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]
+#   tools/check_entry_point_cases.sh NM LIBRARY CASES [NAMESPACE...]
 #
+# CASES is the folder of case sources (every *.cpp and *.h in it) or one source file.
 # NAMESPACE... (core, features, nn, rl) restricts the check to those parts of sf; without it
 # every sf function is checked. Inline and template functions are weak or absent in nm, so
 # the test lists those by hand.
 #
 # Test of the check itself: removing any row from kCases makes it fail, naming the function.
 set -euo pipefail
-nm_tool="${1:?usage: check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]}"
+nm_tool="${1:?usage: check_entry_point_cases.sh NM LIBRARY CASES [NAMESPACE...]}"
 library="${2:?no library}"
-source="${3:?no test source}"
+cases="${3:?no case folder or source}"
 shift 3
 [ -f "$library" ] || { echo "check_entry_point_cases.sh: no library at '$library'" >&2; exit 2; }
-[ -f "$source" ] || { echo "check_entry_point_cases.sh: no test source at '$source'" >&2; exit 2; }
+if [ -d "$cases" ]; then
+  mapfile -t sources < <(find "$cases" -maxdepth 1 -type f \( -name '*.cpp' -o -name '*.h' \) | sort)
+elif [ -f "$cases" ]; then
+  sources=("$cases")
+else
+  echo "check_entry_point_cases.sh: no case folder or source at '$cases'" >&2; exit 2
+fi
+[ "${#sources[@]}" -gt 0 ] || { echo "check_entry_point_cases.sh: no *.cpp or *.h in '$cases'" >&2; exit 2; }
 
 # Object files named as "pending-source:NAME" in the test source (sources that another branch
 # adds while this check lands) are skipped; every other object is checked.
-pending=$(grep -o '"pending-source:[^"]*"' "$source" | sed -E 's/"pending-source:(.*)"/\1.o/' | sort -u || true)
+pending=$(cat "${sources[@]}" | grep -o '"pending-source:[^"]*"' | sed -E 's/"pending-source:(.*)"/\1.o/' | sort -u || true)
 
 # "T" only: out-of-line copies of inline functions and template instantiations are weak ("W").
 # Demangled "R ns::Class::fn<T>(args) const" -> "ns::Class::fn".
@@ -56,8 +64,8 @@ checked=0
 while IFS= read -r fn; do
   [ -n "$fn" ] || continue
   checked=$((checked + 1))
-  if ! grep -q -F "\"$fn\"" "$source"; then
-    echo "NO CASE: $fn is defined in $(basename "$library") but named in neither kCases nor kCannotFail of $source"
+  if ! grep -q -F "\"$fn\"" "${sources[@]}"; then
+    echo "NO CASE: $fn is defined in $(basename "$library") but named in no kCases or kCannotFail of $cases"
     missing=$((missing + 1))
   fi
 done <<<"$functions"
