@@ -6,6 +6,8 @@
 
 #include <cstring>
 
+#include "layer_checks.h"
+
 #if SF_NN_BF16
 #include <immintrin.h>
 
@@ -47,10 +49,13 @@ void pack_pair(const float* r0, const float* r1, uint32_t n, uint32_t* out) {
 }  // namespace
 
 void bf16_pack_rows(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
+  if (!detail::lines_ok(x, rows, ld, n) || !detail::lines_ok(out, rows, ld_out, bf16_words(n))) return;
   for (uint32_t r = 0; r < rows; ++r) pack_row(x + r * ld, n, out + r * ld_out);
 }
 
 void bf16_pack_row_pairs(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out) {
+  // (rows + 1) / 2 output rows of n pair words.
+  if (!detail::lines_ok(x, rows, ld, n) || !detail::lines_ok(out, (rows + 1u) / 2u, ld_out, n)) return;
   for (uint32_t r = 0; r < rows; r += 2)
     pack_pair(x + r * ld, r + 1 < rows ? x + (r + 1) * ld : nullptr, n, out + (r / 2) * ld_out);
 }

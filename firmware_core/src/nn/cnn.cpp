@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "cnn_checks.h"
 #include "slowfeat/nn/cnn_bf16.h"
 #include "slowfeat/nn/layers.h"
 #include "slowfeat/nn/precision.h"
@@ -66,9 +67,9 @@ Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const 
   if (products.bf16 != nullptr) {
     SF_RETURN_IF_ERROR(precision_supported(Precision::kBf16));
     const CnnBf16Weights& w = *products.bf16;
-    if (w.fc1 == nullptr || w.conv[1] == nullptr || w.conv[2] == nullptr)
-      return Status(StatusCode::kInvalidArgument, "cnn: bf16 weights not initialised");
-    if (backward && (!w.backward || w.fc1_t == nullptr))
+    if (!w.ready_for(s, false))
+      return Status(StatusCode::kInvalidArgument, "cnn: bf16 weights not initialised, or for another shape");
+    if (backward && !w.ready_for(s, true))
       return Status(StatusCode::kInvalidArgument, "cnn: bf16 backward needs the weights' backward copy");
     const CnnBf16Scratch* sc = products.scratch;
     if (sc == nullptr || sc->words == nullptr) return Status(StatusCode::kInvalidArgument, "cnn: bf16 products without scratch");
@@ -79,10 +80,7 @@ Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const 
 }
 
 Status CnnWorkspace::init(const CnnShape& s, uint32_t batch, bool learn, Arena& arena, bool keep_col) {
-  SF_RETURN_IF_ERROR(check_cnn_shape(s));
-  if (batch == 0) return Status(StatusCode::kInvalidArgument, "cnn workspace: batch must be >= 1");
-  if (static_cast<uint64_t>(batch) * s.input_floats() > static_cast<uint64_t>(static_cast<size_t>(-1)) / 16u)
-    return Status(StatusCode::kInvalidArgument, "cnn workspace: batch too large for this address space");
+  SF_RETURN_IF_ERROR(detail::check_cnn_batch(s, batch));
   shape = CnnShape{};  // valid only once every buffer is in place
   capacity = batch;
   learning = learn;
@@ -168,6 +166,7 @@ void cnn_load_frames(const CnnShape& s, const uint8_t* const* frames, uint32_t n
 }
 
 void cnn_flatten(const CnnShape& s, uint32_t n, const float* act3, float* flat) {
+  if (act3 == nullptr || flat == nullptr) return;
   // [C][N][HW] -> [N][C*HW] (PyTorch's flatten order of NCHW).
   const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
   for (uint32_t c = 0; c < c3; ++c)
@@ -177,6 +176,7 @@ void cnn_flatten(const CnnShape& s, uint32_t n, const float* act3, float* flat) 
 }
 
 void cnn_unflatten(const CnnShape& s, uint32_t n, const float* dflat, float* dact3) {
+  if (dflat == nullptr || dact3 == nullptr) return;
   const uint32_t c3 = s.conv3, hw = s.size_after(2) * s.size_after(2);
   for (uint32_t c = 0; c < c3; ++c)
     for (uint32_t i = 0; i < n; ++i)
@@ -185,6 +185,7 @@ void cnn_unflatten(const CnnShape& s, uint32_t n, const float* dflat, float* dac
 }
 
 void cnn_hidden_forward(const CnnShape& s, uint32_t n, const float* extra, float* z) {
+  if (z == nullptr || (s.extra != 0 && extra == nullptr)) return;
   const uint32_t ld = s.head_in();
   for (uint32_t i = 0; i < n; ++i) {
     float* row = z + static_cast<size_t>(i) * ld;
@@ -194,6 +195,7 @@ void cnn_hidden_forward(const CnnShape& s, uint32_t n, const float* extra, float
 }
 
 void cnn_hidden_backward(const CnnShape& s, uint32_t n, const float* z, float* dz) {
+  if (z == nullptr || dz == nullptr) return;
   const uint32_t ld = s.head_in();
   for (uint32_t i = 0; i < n; ++i)
     relu_f32_backward(z + static_cast<size_t>(i) * ld, dz + static_cast<size_t>(i) * ld, s.hidden);

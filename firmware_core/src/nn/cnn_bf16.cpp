@@ -4,6 +4,8 @@
 
 #include <cstring>
 
+#include "cnn_checks.h"
+
 namespace sf {
 namespace nn {
 
@@ -14,6 +16,8 @@ uint32_t* take_words(Arena& arena, size_t words) { return arena.allocate_array<u
 }  // namespace
 
 Status CnnBf16Weights::init(const CnnShape& s, bool with_backward, Arena& arena) {
+  *this = CnnBf16Weights{};  // usable only once every copy is in place (as CnnWorkspace::init)
+  SF_RETURN_IF_ERROR(check_cnn_shape(s));
   backward = with_backward;
   bool ok = (fc1 = take_words(arena, fc1_words(s))) != nullptr;
   for (int l = 0; l < 3; ++l) ok = (conv[l] = take_words(arena, conv_words(s, l))) != nullptr && ok;
@@ -23,21 +27,31 @@ Status CnnBf16Weights::init(const CnnShape& s, bool with_backward, Arena& arena)
     ok = (fc1_t = take_words(arena, fc1_t_words(s))) != nullptr && ok;
     for (int l = 0; l < 3; ++l) ok = (conv_t[l] = take_words(arena, conv_t_words(s, l))) != nullptr && ok;
   }
-  return ok ? Status::ok() : Status(StatusCode::kOutOfMemory, "bf16 weights: arena too small");
+  if (!ok) {
+    *this = CnnBf16Weights{};
+    return Status(StatusCode::kOutOfMemory, "bf16 weights: arena too small");
+  }
+  shape = s;
+  return Status::ok();
 }
 
 Status CnnBf16Scratch::init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena) {
-  capacity = words_needed(s, batch, learning);
-  words = take_words(arena, capacity);
-  dw = learning ? arena.allocate_array<float>(dw_floats(s)).data() : nullptr;
-  if (words == nullptr || (learning && dw == nullptr))
-    return Status(StatusCode::kOutOfMemory, "bf16 scratch: arena too small");
+  *this = CnnBf16Scratch{};
+  SF_RETURN_IF_ERROR(detail::check_cnn_batch(s, batch));  // what CnnWorkspace::init refuses
+  const size_t need = words_needed(s, batch, learning);
+  uint32_t* const w = take_words(arena, need);
+  float* const d = learning ? arena.allocate_array<float>(dw_floats(s)).data() : nullptr;
+  if (w == nullptr || (learning && d == nullptr)) return Status(StatusCode::kOutOfMemory, "bf16 scratch: arena too small");
+  words = w;
+  dw = d;
+  capacity = need;
   return Status::ok();
 }
 
 #if SF_NN_BF16
 
 void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w) {
+  if (params == nullptr || !w.ready_for(s, w.backward)) return;
   for (int l = 0; l < 3; ++l) {
     const float* t = cnn_tensor(s, params, 2 * l);
     const uint32_t k = s.conv_in(l) * 9u, o = s.conv_out(l);
@@ -50,6 +64,7 @@ void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w)
 }
 
 void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights& to) {
+  if (!from.ready_for(s, false) || !to.ready_for(s, false)) return;
   for (int l = 0; l < 3; ++l) {
     std::memcpy(to.conv[l], from.conv[l], CnnBf16Weights::conv_words(s, l) * 4);
     if (to.backward && from.backward) std::memcpy(to.conv_t[l], from.conv_t[l], CnnBf16Weights::conv_t_words(s, l) * 4);

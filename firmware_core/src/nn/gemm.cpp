@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "layer_checks.h"
+
 #if SF_NN_EIGEN_GEMM
 #include "eigen_nn.h"
 #endif
@@ -28,15 +30,16 @@ Status GemmScratch::init(Arena& arena, size_t a_cap, size_t b_cap, size_t result
 namespace {
 
 // The O(1) refusals of gemm_f32 (gemm.h): null operands it would touch, leading dimensions
-// below the stored rows of a matrix with more than one column.
+// below the stored rows of a matrix with more than one column (layer_checks.h, shared with
+// the bf16 kernels).
 bool gemm_args_ok(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float* a, uint32_t lda, const float* b,
                   uint32_t ldb, const float* c, uint32_t ldc) {
   if (m == 0 || n == 0) return true;  // C is empty: nothing is read or written
-  if (c == nullptr || (n > 1 && ldc < m)) return false;
+  if (!detail::lines_ok(c, n, ldc, m)) return false;
   if (k == 0) return true;
   const uint32_t a_rows = op_a == Op::kN ? m : k, a_cols = op_a == Op::kN ? k : m;
   const uint32_t b_rows = op_b == Op::kN ? k : n, b_cols = op_b == Op::kN ? n : k;
-  return a != nullptr && b != nullptr && (a_cols <= 1 || lda >= a_rows) && (b_cols <= 1 || ldb >= b_rows);
+  return detail::lines_ok(a, a_cols, lda, a_rows) && detail::lines_ok(b, b_cols, ldb, b_rows);
 }
 
 }  // namespace

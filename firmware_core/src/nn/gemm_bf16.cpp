@@ -6,6 +6,8 @@
 
 #include <cstring>
 
+#include "layer_checks.h"
+
 #if SF_NN_BF16
 #include <immintrin.h>
 
@@ -20,6 +22,10 @@ namespace nn {
 using tiles::Bf16;
 
 void gemm_bf16_bcast(const Bf16Bcast& g) {
+  // What gemm_f32 refuses (gemm.h, the same check): a null operand, a row stride below the
+  // row length of a matrix with more than one row. A's strides are free. C untouched.
+  if (g.a == nullptr || !detail::lines_ok(g.b, g.steps, g.ldb, g.cols) || !detail::lines_ok(g.c, g.rows, g.ldc, g.cols))
+    return;
   tiles::gemm_bcast<Bf16, 4, 6>(tiles::BcastArgs<Bf16>{g.rows, g.cols, g.steps, g.a, g.a_row, g.a_step, g.b, g.ldb,
                                                        g.c, g.ldc},
                                 tiles::Epilogue{g.row_bias, g.relu, g.accumulate, nullptr});
@@ -27,6 +33,9 @@ void gemm_bf16_bcast(const Bf16Bcast& g) {
 
 void gemm_bf16_dot(uint32_t rows, uint32_t cols, uint32_t words, const uint32_t* a, size_t lda, const uint32_t* b,
                    size_t ldb, float* c, size_t ldc) {
+  if (!detail::lines_ok(a, rows, lda, words) || !detail::lines_ok(b, cols, ldb, words) ||
+      !detail::lines_ok(c, rows, ldc, cols))
+    return;
   tiles::gemm_dot<Bf16, 4, 6>(tiles::DotArgs<Bf16>{rows, cols, words, a, lda, b, ldb, c, ldc}, 512, 1u << 30);
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fixed_order_sum.h"
+#include "layer_checks.h"
 #if defined(__AVX512F__)
 #include "tile_kernels.h"
 #endif
@@ -18,12 +19,7 @@ namespace nn {
 
 namespace {
 
-// Conv dimensions the kernels can work with: stride and kernel > 0 (out_h() divides by the
-// stride) and a kernel no larger than the padded input (else out_h() wraps around).
-bool conv_dims_ok(const Conv2dDims& d) {
-  return d.batch > 0 && d.in_c > 0 && d.out_c > 0 && d.stride > 0 && d.kernel > 0 && d.kernel <= d.in_h + 2 * d.pad &&
-         d.kernel <= d.in_w + 2 * d.pad;
-}
+using detail::conv_dims_ok;
 
 // Output columns ow whose input column iw = ow*stride - pad + kw lies inside [0, in_w).
 void valid_range(uint32_t out_w, uint32_t in_w, uint32_t stride, uint32_t pad, uint32_t kw, uint32_t& lo,
@@ -396,7 +392,7 @@ void conv2d_f32_backward(const Conv2dDims& d, const float* in, const float* col_
 
 void linear_f32_forward(const LinearDims& d, const float* x, const float* w, const float* b, float* y,
                         GemmScratch& s) {
-  if (x == nullptr || w == nullptr || b == nullptr || y == nullptr || d.x_stride() < d.in || d.y_stride() < d.out) return;
+  if (x == nullptr || w == nullptr || b == nullptr || y == nullptr || !detail::linear_strides_ok(d)) return;
   const uint32_t ldy = d.y_stride();
 #if defined(__AVX512F__)
   // Batched: y[n][o] = x[n] . W[o] in the dot form, W read in place (Eigen would first pack
@@ -457,8 +453,7 @@ void linear_input_grad(const LinearDims& d, const float* w, const float* dy, flo
 
 void linear_f32_backward(const LinearDims& d, const float* x, const float* w, const float* dy, float* dw, float* db,
                          float* dx, GemmScratch& s, bool accumulate, double* grad_sq) {
-  if (x == nullptr || w == nullptr || dy == nullptr || dw == nullptr || db == nullptr || d.x_stride() < d.in ||
-      d.y_stride() < d.out)
+  if (x == nullptr || w == nullptr || dy == nullptr || dw == nullptr || db == nullptr || !detail::linear_strides_ok(d))
     return;
   const uint32_t ldx = d.x_stride(), ldy = d.y_stride();
 #if defined(__AVX512F__)
@@ -481,7 +476,7 @@ void linear_f32_backward(const LinearDims& d, const float* x, const float* w, co
 
 void linear_f32_backward_input(const LinearDims& d, const float* w, const float* dy, float* db, float* dx,
                                GemmScratch& s, bool accumulate, double* grad_sq) {
-  if (w == nullptr || dy == nullptr || db == nullptr || d.x_stride() < d.in || d.y_stride() < d.out) return;
+  if (w == nullptr || dy == nullptr || db == nullptr || !detail::linear_strides_ok(d)) return;
   linear_bias_grad(d, dy, db, accumulate, grad_sq);
   if (dx != nullptr) linear_input_grad(d, w, dy, dx, s);
 }

@@ -6,6 +6,7 @@
 
 #include <cstring>
 
+#include "layer_checks.h"
 #include "slowfeat/nn/gemm_bf16.h"
 
 #if SF_NN_BF16
@@ -54,6 +55,10 @@ void bias_grad(const float* dout, uint32_t out_c, size_t m, float* db, bool accu
 
 void conv2d_bf16_forward(const Conv2dDims& d, const float* in, const uint32_t* w_rows, const float* b, float* block,
                          uint32_t* scratch, float* out, bool relu) {
+  // What conv2d_f32_forward refuses (layers.h): outputs untouched.
+  if (!detail::conv_dims_ok(d) || in == nullptr || w_rows == nullptr || b == nullptr || block == nullptr ||
+      scratch == nullptr || out == nullptr)
+    return;
   const size_t m = d.col_cols();
   const uint32_t kk = d.col_rows(), kw = bf16_words(kk), per = d.out_h() * d.out_w();
   const uint32_t bs = conv_block_samples(d);
@@ -72,6 +77,10 @@ void conv2d_bf16_forward(const Conv2dDims& d, const float* in, const uint32_t* w
 void conv2d_bf16_backward(const Conv2dDims& d, const float* in, const uint32_t* w_pairs, const float* dout, float* dw,
                           float* db, float* block, uint32_t* scratch, float* din, bool accumulate, double* grad_sq,
                           float* dw_scratch) {
+  // What conv2d_f32_backward refuses (layers.h), and the scratch this one needs: outputs untouched.
+  if (!detail::conv_dims_ok(d) || in == nullptr || w_pairs == nullptr || dout == nullptr || dw == nullptr ||
+      db == nullptr || block == nullptr || scratch == nullptr || (accumulate && dw_scratch == nullptr))
+    return;
   const size_t m = d.col_cols();
   const uint32_t kk = d.col_rows(), per = d.out_h() * d.out_w(), ow = bf16_words(d.out_c);
   bias_grad(dout, d.out_c, m, db, accumulate);
@@ -108,6 +117,10 @@ void conv2d_bf16_backward(const Conv2dDims& d, const float* in, const uint32_t* 
 
 void linear_bf16_forward(const LinearDims& d, const float* x, const uint32_t* w_rows, const float* b, float* y,
                          uint32_t* scratch) {
+  // What linear_f32_forward refuses (layers.h): y untouched.
+  if (x == nullptr || w_rows == nullptr || b == nullptr || y == nullptr || scratch == nullptr ||
+      !detail::linear_strides_ok(d))
+    return;
   const uint32_t ldy = d.y_stride(), iw = bf16_words(d.in);
   bf16_pack_rows(x, d.x_stride(), d.batch, d.in, scratch, iw);
   for (uint32_t n = 0; n < d.batch; ++n) std::memcpy(y + static_cast<size_t>(n) * ldy, b, sizeof(float) * d.out);
@@ -118,6 +131,10 @@ void linear_bf16_forward(const LinearDims& d, const float* x, const uint32_t* w_
 
 void linear_bf16_backward(const LinearDims& d, const float* x, const uint32_t* w_pairs, const float* dy, float* dw,
                           float* db, float* dx, uint32_t* scratch, bool accumulate, double* grad_sq) {
+  // What linear_f32_backward refuses (layers.h): dw, db and dx untouched.
+  if (x == nullptr || w_pairs == nullptr || dy == nullptr || dw == nullptr || db == nullptr || scratch == nullptr ||
+      !detail::linear_strides_ok(d))
+    return;
   const uint32_t ldx = d.x_stride(), ldy = d.y_stride(), nw = bf16_words(d.batch), ow = bf16_words(d.out);
   if (!accumulate)
     for (uint32_t o = 0; o < d.out; ++o) db[o] = 0.0f;

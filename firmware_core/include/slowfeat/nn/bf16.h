@@ -43,6 +43,8 @@ inline float bf16_round(float f) { return bf16_to_float(bf16_from_float(f)); }
 
 constexpr uint32_t bf16_words(uint32_t n) { return (n + 1u) / 2u; }
 
+// Both do nothing (out untouched) for a null x or out, or a row stride below its row length
+// where there is more than one row (ld < n; ld_out below the words of one output row).
 // Row words: `rows` rows of n floats (row stride ld) -> rows x bf16_words(n) words (row
 // stride ld_out words).
 void bf16_pack_rows(const float* x, size_t ld, uint32_t rows, uint32_t n, uint32_t* out, size_t ld_out);

@@ -158,7 +158,8 @@ Status cnn_check_call(const CnnShape& s, const float* params, uint32_t n, const 
 // The steps between the layers, shared by the float32 and the bf16 network: conv3's output
 // [C][N][HW] to fc1's input [N][C*HW] (PyTorch's flatten order) and back for the gradient;
 // ReLU of the hidden units of z ([N][head_in]) and the copy of the features after them;
-// the ReLU mask of dz.
+// the ReLU mask of dz. Like the layer kernels (layers.h) they trust the sizes cnn_check_call
+// checked and do nothing (outputs untouched) for a null buffer, or null extra when s.extra > 0.
 void cnn_flatten(const CnnShape& s, uint32_t n, const float* act3, float* flat);
 void cnn_unflatten(const CnnShape& s, uint32_t n, const float* dflat, float* dact3);
 void cnn_hidden_forward(const CnnShape& s, uint32_t n, const float* extra, float* z);

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "slowfeat/core/arena.h"
 #include "slowfeat/core/status.h"
@@ -27,6 +28,16 @@ struct CnnBf16Weights {
   uint32_t* fc1 = nullptr;    // [hidden][bf16_words(flat)] row words
   uint32_t* fc1_t = nullptr;  // backward: [bf16_words(hidden)][flat] pair words
   bool backward = false;
+  CnnShape shape{};           // what init() made the copies for (all zero before a successful init)
+
+  // Holds every copy of shape `s` (init(s, ...) succeeded), the backward ones too with `with_backward`.
+  bool ready_for(const CnnShape& s, bool with_backward) const {
+    if (std::memcmp(&shape, &s, sizeof(CnnShape)) != 0 || fc1 == nullptr || (with_backward && fc1_t == nullptr))
+      return false;
+    for (int l = 0; l < 3; ++l)
+      if (conv[l] == nullptr || (with_backward && conv_t[l] == nullptr)) return false;
+    return true;
+  }
 
   static constexpr size_t conv_words(const CnnShape& s, int l) {
     return static_cast<size_t>(s.conv_out(l)) * bf16_words(s.conv_in(l) * 9u);
@@ -45,6 +56,8 @@ struct CnnBf16Weights {
     }
     return b;
   }
+  // kInvalidArgument for a shape check_cnn_shape() refuses, kOutOfMemory when the arena is too
+  // small; on either this object is left empty (not ready_for() any shape).
   Status init(const CnnShape& s, bool with_backward, Arena& arena);
 };
 
@@ -68,12 +81,16 @@ struct CnnBf16Scratch {
     return Arena::worst_case_bytes(words_needed(s, batch, learning) * 4) +
            (learning ? Arena::worst_case_bytes(dw_floats(s) * sizeof(float)) : 0);
   }
+  // Refuses what CnnWorkspace::init refuses (kInvalidArgument: a shape check_cnn_shape()
+  // refuses, batch 0 or too large; kOutOfMemory: the arena is too small) and is then left empty.
   Status init(const CnnShape& s, uint32_t batch, bool learning, Arena& arena);
 };
 
-// The bf16 copy of the weights in `params` (every tensor `w` holds).
+// The bf16 copy of the weights in `params` (every tensor `w` holds). Does nothing (w untouched)
+// for null params or weights not ready_for(s, w.backward).
 void cnn_bf16_convert(const CnnShape& s, const float* params, CnnBf16Weights& w);
-// Copies the tensors both hold (the forward ones at least) from `from` to `to`.
+// Copies the tensors both hold (the forward ones at least) from `from` to `to`. Does nothing
+// when either is not ready_for(s, false).
 void cnn_bf16_copy(const CnnShape& s, const CnnBf16Weights& from, CnnBf16Weights& to);
 
 }  // namespace nn

@@ -11,7 +11,9 @@
 namespace sf {
 namespace nn {
 
-// The kernels over words (see src/nn/tile_kernels.h); C is float32 and row-major.
+// The kernels over words (see src/nn/tile_kernels.h); C is float32 and row-major. As gemm_f32
+// (gemm.h) they do nothing (C untouched) for a null A, B or C, or a row stride (ldb, lda, ldc)
+// below its row length in a matrix of more than one row; row_bias may be null.
 // Broadcast form: C[r][c] = (accumulate ? C[r][c] : 0) + sum_s A(r, s) . B[s][c] with
 // A(r, s) = a[r * a_row + s * a_step] (one word broadcast) and B[s][c] = b[s * ldb + c],
 // plus row_bias[r] (nullptr: none) and then max(., 0) with relu.

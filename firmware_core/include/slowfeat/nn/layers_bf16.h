@@ -2,6 +2,11 @@
 // bf16.h multiplied by the kernels of gemm_bf16.h, everything else float32 as in layers.h.
 // The scratch sizes are constexpr on every target; the layers run on bf16 builds (SF_NN_BF16)
 // and do nothing elsewhere: call them only after precision_supported().
+//
+// Argument checks: those of their float32 twins (layers.h; the same code, src/nn/layer_checks.h):
+// nothing is written for dims conv2d_f32_* refuses, a null buffer (w_rows / w_pairs, b,
+// block, scratch, the outputs; dw_scratch when accumulating), or a row stride below the row
+// length. din / dx may be null (no input gradient).
 #pragma once
 
 #include <cstddef>
