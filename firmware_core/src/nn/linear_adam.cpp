@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "fixed_order_sum.h"
+#include "optim_checks.h"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -197,7 +198,7 @@ double linear_weight_grad_sq(const LinearGradFactors& f) {
 void linear_adam_f32(const AdamCoefficients& k, float grad_scale, const LinearGradFactors& f, float* w, float* m,
                      float* v, uint32_t row0, uint32_t row1) {
   if (!factors_ok(f) || w == nullptr || m == nullptr || v == nullptr || row0 > row1 || row1 > f.out ||
-      !std::isfinite(grad_scale))
+      !std::isfinite(grad_scale) || !detail::adam_coefficients_ok(k))
     return;
   update(k, grad_scale, f, w, m, v, row0, row1);
 }

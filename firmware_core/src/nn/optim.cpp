@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "fixed_order_sum.h"
+#include "optim_checks.h"
 
 #if defined(__AVX512F__)
 #include "adam_avx512.h"
@@ -12,7 +13,21 @@
 namespace sf {
 namespace nn {
 
+namespace {
+
+// What adam_f32_step refuses in its config and step number (optim.h, "Argument checks").
+bool adam_config_ok(const AdamConfig& c, uint64_t t) {
+  return t >= 1 && std::isfinite(c.lr) && c.beta1 >= 0.0f && c.beta1 < 1.0f && c.beta2 >= 0.0f && c.beta2 < 1.0f &&
+         c.eps >= 0.0f && std::isfinite(c.eps);
+}
+
+}  // namespace
+
 AdamCoefficients AdamCoefficients::at(const AdamConfig& c, uint64_t t) {
+  if (!adam_config_ok(c, t)) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    return AdamCoefficients{nan, nan, nan, nan, nan, nan, nan};
+  }
   const double bc1 = 1.0 - std::pow(static_cast<double>(c.beta1), static_cast<double>(t));
   const double bc2 = 1.0 - std::pow(static_cast<double>(c.beta2), static_cast<double>(t));
   return AdamCoefficients{static_cast<float>(c.lr / bc1), static_cast<float>(1.0 / std::sqrt(bc2)),
@@ -47,18 +62,17 @@ namespace {
 bool adam_args_ok(const AdamConfig& c, uint64_t t, float grad_scale, const float* params, const float* grads,
                   const float* m, const float* v, size_t n) {
   if (n != 0 && (params == nullptr || grads == nullptr || m == nullptr || v == nullptr)) return false;
-  return t >= 1 && std::isfinite(c.lr) && c.beta1 >= 0.0f && c.beta1 < 1.0f && c.beta2 >= 0.0f && c.beta2 < 1.0f &&
-         c.eps >= 0.0f && std::isfinite(c.eps) && std::isfinite(grad_scale);
+  return adam_config_ok(c, t) && std::isfinite(grad_scale);
 }
 
 }  // namespace
 
-// The coefficients come from AdamCoefficients::at(), which the caller has checked the
-// config for once (adam_args_ok on its step); only the per-call arguments are checked here.
+// The coefficients come from AdamCoefficients::at(), which gives NaN ones for a config or
+// step adam_f32_step refuses; those are refused here with the per-call arguments.
 void adam_f32_apply(const AdamCoefficients& k, float grad_scale, float* params, float* grads, float* m, float* v,
                     size_t n, bool clear) {
   if (n != 0 && (params == nullptr || grads == nullptr || m == nullptr || v == nullptr)) return;
-  if (!std::isfinite(grad_scale)) return;
+  if (!std::isfinite(grad_scale) || !detail::adam_coefficients_ok(k)) return;
   adam_impl(k, grad_scale, params, grads, clear ? grads : nullptr, m, v, n);
 }
 

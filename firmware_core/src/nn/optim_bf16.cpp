@@ -2,6 +2,10 @@
 // for AVX512-BF16 by a target pragma, as layers_bf16.cpp.
 #include "slowfeat/nn/optim_bf16.h"
 
+#include <cmath>
+
+#include "optim_checks.h"
+
 #if SF_NN_BF16
 #include <immintrin.h>
 
@@ -15,6 +19,11 @@ namespace nn {
 
 void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnShape& s, float* params, float* grads,
                         float* m, float* v, CnnBf16Weights& w, uint32_t task, uint32_t tasks) {
+  // What adam_f32_step_and_clear refuses (optim.h), weights not made for `s`, or a task
+  // outside 0..tasks-1: nothing written.
+  if (params == nullptr || grads == nullptr || m == nullptr || v == nullptr || !std::isfinite(grad_scale) ||
+      !detail::adam_coefficients_ok(k) || !w.ready_for(s, w.backward) || tasks == 0 || task >= tasks)
+    return;
   if (task == 0) {
     // Everything but fc1's weight: the convolutions and all biases, then fc2; then the
     // (small) conv weights' copies from the updated values.

@@ -49,7 +49,8 @@ struct LinearGradFactors {
 // Argument checks (O(1)): both functions refuse factors with in or out 0, parts outside
 // 1..kMaxParts, a null x or dy in a part with n > 0, or a row stride below the row length;
 // linear_weight_grad_sq then returns NaN, linear_adam_f32 does nothing (weights and moments
-// untouched), as it does for null w/m/v, rows outside [0, out), or a NaN/Inf grad_scale.
+// untouched), as it does for null w/m/v, rows outside [0, out), a NaN/Inf grad_scale, or the
+// NaN coefficients AdamCoefficients::at gives a refused config.
 
 // ||sum_n dy[n] x[n]^T||_F^2 (double accumulation of the Gram products).
 double linear_weight_grad_sq(const LinearGradFactors& f);

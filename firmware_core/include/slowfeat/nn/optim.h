@@ -21,12 +21,15 @@ struct AdamCoefficients {
   float step;          // lr / (1 - beta1^t)
   float inv_sqrt_bc2;  // 1 / sqrt(1 - beta2^t)
   float b1, b2, a1, a2, eps;
+  // All NaN for t = 0 or a config adam_f32_step refuses; the functions taking coefficients
+  // (adam_f32_apply, adam_f32_step_bf16, linear_adam_f32) then do nothing.
   static AdamCoefficients at(const AdamConfig& c, uint64_t t);
 };
 
 // Argument checks (O(1) per call, the loops are O(n)): the step functions do nothing (params
 // and moments untouched) for a null block when n > 0, t = 0 (no bias correction exists), a
 // config that is not finite lr, betas in [0, 1), finite eps >= 0, or a NaN/Inf grad_scale.
+// adam_f32_apply refuses the same per-call arguments and NaN coefficients (AdamCoefficients::at).
 // grad_norm_f32 returns NaN for a null block with n > 0. clip_scale cannot fail: it needs
 // max_norm > 0 (DqnConfig disables clipping before calling it) and gives 1 for a NaN norm
 // (the NaN stays in the gradient it would scale, where the caller's check sees it).

@@ -15,6 +15,9 @@ namespace nn {
 // updated two rows at a time, a few hundred columns at a time, and each piece is converted
 // while it is in L1; the small tensors are converted after their update. Task `task` of
 // `tasks` (1 or 2) takes its share of fc1's row pairs; task 0 also takes the other tensors.
+// Does nothing for what adam_f32_step_and_clear refuses (null blocks, a NaN/Inf grad_scale,
+// the NaN coefficients AdamCoefficients::at gives a refused config or t = 0), weights not
+// w.ready_for(s, w.backward), or task >= tasks.
 void adam_f32_step_bf16(const AdamCoefficients& k, float grad_scale, const CnnShape& s, float* params, float* grads,
                         float* m, float* v, CnnBf16Weights& w, uint32_t task = 0, uint32_t tasks = 1);
 
