@@ -9,7 +9,13 @@
 namespace sf {
 namespace nn {
 
-const char* precision_name(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+const char* precision_name(Precision p) {
+  switch (p) {
+    case Precision::kF32: return "fp32";
+    case Precision::kBf16: return "bf16";
+  }
+  return "unknown";  // as status_code_name / dtype_name / kernel_path_name
+}
 
 bool parse_precision(const char* text, Precision& out) {
   if (text == nullptr) return false;
@@ -53,6 +59,7 @@ CpuFeatures detect_cpu_features() {
 
 Status precision_supported(Precision p, const CpuFeatures& cpu) {
   if (p == Precision::kF32) return Status::ok();
+  if (p != Precision::kBf16) return Status(StatusCode::kInvalidArgument, "precision: neither fp32 nor bf16");
   if (!SF_NN_BF16)
     return Status(StatusCode::kInvalidArgument,
                   "precision bf16: this build has no bf16 kernels (they exist for x86-64 hosts built with GCC >= 10); "

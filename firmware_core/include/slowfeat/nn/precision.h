@@ -27,7 +27,8 @@ namespace nn {
 
 enum class Precision : uint8_t { kF32 = 0, kBf16 = 1 };
 
-// "fp32" / "bf16" (the spelling of the --precision flag and of checkpoints).
+// "fp32" / "bf16" (the spelling of the --precision flag and of checkpoints); "unknown" for
+// any other value.
 const char* precision_name(Precision p);
 // Parses "fp32" or "bf16"; false (and `out` untouched) for anything else.
 bool parse_precision(const char* text, Precision& out);
@@ -46,7 +47,8 @@ struct CpuFeatures {
 CpuFeatures detect_cpu_features();
 
 // ok, or why `p` cannot run on a host with `cpu`: this build has no bf16 kernels, or the
-// CPU (or OS) lacks AVX512-BF16. fp32 is always supported.
+// CPU (or OS) lacks AVX512-BF16, or `p` is neither precision (kInvalidArgument each). fp32
+// is always supported.
 Status precision_supported(Precision p, const CpuFeatures& cpu);
 // The same for this host (CPUID at each call: it is called at init, not per step).
 Status precision_supported(Precision p);
