@@ -37,6 +37,7 @@ void load_frame(const uint8_t* frame, size_t bytes, int8_t* out) {
 }  // namespace
 
 ArenaPlan PolicyRunner::plan_for(const QuantPolicy& m, KernelPath path) {
+  if (!validate_policy(m).is_ok()) return ArenaPlan{};  // ok = false: no plan from dims that do not hold
   return plan_policy(m.net.shape, m.transfer, m.transfer ? m.source.shape : m.net.shape, path);
 }
 

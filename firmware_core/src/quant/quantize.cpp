@@ -64,7 +64,8 @@ TensorRange RangeObserver::range(CalibrationMethod m, double percentile) const {
     r.hi = max_;
     return r;
   }
-  const double p = percentile > 100.0 ? 1.0 : (percentile < 50.0 ? 0.5 : percentile / 100.0);
+  // Above 100, or NaN: the whole range (a NaN must not reach the quantile search).
+  const double p = !(percentile <= 100.0) ? 1.0 : (percentile < 50.0 ? 0.5 : percentile / 100.0);
   r.lo = static_cast<float>(quantile(1.0 - p));
   r.hi = static_cast<float>(quantile(p));
   if (r.lo < min_) r.lo = min_;
@@ -91,6 +92,7 @@ int32_t clamp_bias(double v) {
 
 void quantize_channels(const float* w, const float* b, uint32_t rows, uint32_t cols, float input_scale, int8_t* wq,
                        int32_t* bq, float* scale) {
+  if (w == nullptr || wq == nullptr || bq == nullptr || scale == nullptr) return;
   const double s_in = input_scale > 0.0f ? input_scale : 1.0;
   for (uint32_t r = 0; r < rows; ++r) {
     const float* row = w + static_cast<size_t>(r) * cols;
@@ -119,6 +121,7 @@ void quantize_channels(const float* w, const float* b, uint32_t rows, uint32_t c
 }
 
 void interleave_k4(const int8_t* rows_major, uint32_t rows, uint32_t cols, int8_t* out) {
+  if (rows_major == nullptr || out == nullptr) return;
   const uint32_t kp = pad4(cols);
   std::memset(out, 0, static_cast<size_t>(rows) * kp);
   for (uint32_t r = 0; r < rows; ++r)
@@ -282,6 +285,10 @@ size_t QuantPolicyStorage::arena_bytes(const FloatPolicy& f) {
 
 Status QuantPolicyStorage::quantize(const FloatPolicy& f, const PolicyRanges& r, Arena& arena) {
   if (!f.net_params) return Status(StatusCode::kInvalidArgument, "quantize: no network parameters");
+  // The shapes the float network accepts (CnnWorkspace::init checks the same), before any
+  // size is computed from them.
+  SF_RETURN_IF_ERROR(nn::check_cnn_shape(f.net_shape));
+  if (f.transfer) SF_RETURN_IF_ERROR(nn::check_cnn_shape(f.source_shape));
   if (f.transfer) {
     if (!f.source_params || !f.projection) return Status(StatusCode::kInvalidArgument, "quantize: transfer without source or projection");
     if (f.projection->input_dim != f.source_shape.hidden || f.projection->output_dim != f.net_shape.extra ||

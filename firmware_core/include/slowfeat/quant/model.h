@@ -95,7 +95,8 @@ Result<size_t> save_policy(const QuantPolicy& p, Span<uint8_t> out);
 // for the kernels' word loads). Validates as validate_policy().
 Result<QuantPolicy> load_policy(Span<const uint8_t> blob);
 
-// The layer names used in blobs and generated sources: "conv1".."conv3", "fc1", "head".
+// The layer names used in blobs and generated sources: "conv1".."conv3", "fc1", "head" for
+// index 0..4; "" for any other index.
 const char* layer_name(int index);
 
 }  // namespace quant

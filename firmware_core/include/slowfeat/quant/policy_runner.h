@@ -22,6 +22,8 @@ class PolicyRunner {
   // "head"): the controller's instruction counter marks layers with it. nullptr = none.
   using StepHook = void (*)(void* context, const char* step);
 
+  // The plan of `m` for `path` (any path: the host plans the controller's arena); not ok (and
+  // 0 bytes) for a policy validate_policy() refuses.
   static ArenaPlan plan_for(const QuantPolicy& m, KernelPath path);
   static size_t arena_bytes(const QuantPolicy& m, KernelPath path) { return plan_for(m, path).total_bytes; }
 
@@ -43,8 +45,8 @@ class PolicyRunner {
 
   // Results of the last run().
   const int32_t* q_acc() const { return q_acc_; }          // exact head accumulators [actions]
-  void q_values(float* q) const;                           // q_scale[a] * q_acc[a]
-  uint32_t greedy_action() const;                          // argmax of q_values (first on ties)
+  void q_values(float* q) const;                           // q_scale[a] * q_acc[a]; nothing before init() or for null q
+  uint32_t greedy_action() const;                          // argmax of q_values (first on ties); 0 before init()
   const int8_t* hidden() const { return concat_; }         // the policy network's hidden layer
   const int8_t* features() const { return concat_ + model_->net.shape.hidden; }  // transfer / extra features
   // The frozen backbone's hidden layer: the source's in a transfer policy, else the network's.

@@ -42,7 +42,8 @@ class RangeObserver {
   void observe(const float* x, size_t n, size_t stride = 1);
   void begin_histogram();
   bool in_histogram() const { return histogram_; }
-  // kMinMax: [min, max]. kPercentile: [q(100 - p), q(p)] (p in (50, 100]); needs pass 1.
+  // kMinMax: [min, max]. kPercentile: [q(100 - p), q(p)] (p clamped to [50, 100], NaN taken
+  // as 100); needs pass 1. [0, 0] before any value.
   TensorRange range(CalibrationMethod m, double percentile) const;
   uint64_t count() const { return count_; }
 
@@ -82,8 +83,9 @@ struct FloatPolicy {
 class QuantPolicyStorage {
  public:
   static size_t arena_bytes(const FloatPolicy& f);
-  // Quantises `f` with activation ranges `r` (checks the shapes: source hidden = projection
-  // input, k = net extra). The view stays valid while the arena memory does.
+  // Quantises `f` with activation ranges `r` (checks the shapes: each one check_cnn_shape()
+  // accepts, source hidden = projection input, k = net extra). The view stays valid while the
+  // arena memory does; on a refusal policy() is left as it was.
   Status quantize(const FloatPolicy& f, const PolicyRanges& r, Arena& arena);
   const QuantPolicy& policy() const { return policy_; }
 
@@ -94,9 +96,10 @@ class QuantPolicyStorage {
 // Helpers exposed for tests.
 // Symmetric per-channel quantisation of rows x cols float weights (row-major) and their bias
 // for an input scale; writes int8 rows (same layout), int32 bias and the weight scales.
+// b may be null (zero bias); does nothing for a null w, wq, bq or scale.
 void quantize_channels(const float* w, const float* b, uint32_t rows, uint32_t cols, float input_scale, int8_t* wq,
                        int32_t* bq, float* scale);
-// [rows][cols] -> k4-interleaved [pad4(cols) / 4][rows][4] with zero padding.
+// [rows][cols] -> k4-interleaved [pad4(cols) / 4][rows][4] with zero padding; nothing for null pointers.
 void interleave_k4(const int8_t* rows_major, uint32_t rows, uint32_t cols, int8_t* out);
 
 }  // namespace quant

@@ -39,6 +39,7 @@ struct Multiplier {
 
 // Multiplier for m >= 0 (TFLite's QuantizeMultiplier). Multipliers below 2^-31 become 0 (the
 // output is the zero point); exponents above 30 are clamped (the output saturates anyway).
+// Cannot fail: 0, a negative, NaN or infinite m gives multiplier 0 (the zero point).
 Multiplier quantize_multiplier(double m);
 
 // (acc * multiplier) / 2^(31 - shift), rounded as arm_nn_requantize. A left shift that would
@@ -66,6 +67,7 @@ inline int32_t requantize(int32_t acc, int32_t multiplier, int32_t shift) {
 inline int32_t clamp_i32(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 // Quantises a real value with an activation quantisation (round half away from zero, clamp).
+// Cannot fail: NaN gives kInt8Min, an infinite value (or a scale of 0) saturates.
 int8_t quantize_value(float real, const ActQuant& q);
 inline float dequantize_value(int8_t v, const ActQuant& q) {
   return q.scale * static_cast<float>(static_cast<int32_t>(v) - q.zero_point);
@@ -73,7 +75,8 @@ inline float dequantize_value(int8_t v, const ActQuant& q) {
 
 // Asymmetric int8 quantisation of the range [lo, hi] (widened to contain 0, so that real 0 is
 // exact: padding and ReLU need it). A degenerate range (hi == lo == 0) gets scale 1; a tiny one
-// is widened to scale kMinScale.
+// is widened to scale kMinScale. Cannot fail: a NaN bound counts as 0, an infinite one as
+// +-3e38 (a finite scale and a zero point in the int8 range whatever the input).
 ActQuant choose_act_quant(float lo, float hi);
 
 }  // namespace quant
