@@ -25,6 +25,7 @@ slowfeat_test(no_heap_test SOURCES firmware_core/no_heap_test.cpp LIBS firmware_
 slowfeat_test(entry_points_test
   SOURCES firmware_core/entry_points/runner.cpp firmware_core/entry_points/core.cpp
           firmware_core/entry_points/features.cpp firmware_core/entry_points/nn.cpp
+          firmware_core/entry_points/nn_bf16.cpp firmware_core/entry_points/quant.cpp
           firmware_core/entry_points/rl.cpp
   LIBS firmware_core)
 add_test(NAME firmware_core.entry_points_listed

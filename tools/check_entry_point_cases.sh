@@ -7,7 +7,8 @@
 #   tools/check_entry_point_cases.sh NM LIBRARY CASES [NAMESPACE...]
 #
 # CASES is the folder of case sources (every *.cpp and *.h in it) or one source file.
-# NAMESPACE... (core, features, nn, rl) restricts the check to those parts of sf; without it
+# Every object of the library is checked: there is no list of exempt sources or functions.
+# NAMESPACE... (core, features, nn, quant, rl) restricts the check to those parts of sf; without it
 # every sf function is checked. Inline and template functions are weak or absent in nm, so
 # the test lists those by hand.
 #
@@ -27,17 +28,10 @@ else
 fi
 [ "${#sources[@]}" -gt 0 ] || { echo "check_entry_point_cases.sh: no *.cpp or *.h in '$cases'" >&2; exit 2; }
 
-# Object files named as "pending-source:NAME" in the test source (sources that another branch
-# adds while this check lands) are skipped; every other object is checked.
-pending=$(cat "${sources[@]}" | grep -o '"pending-source:[^"]*"' | sed -E 's/"pending-source:(.*)"/\1.o/' | sort -u || true)
-
 # "T" only: out-of-line copies of inline functions and template instantiations are weak ("W").
 # Demangled "R ns::Class::fn<T>(args) const" -> "ns::Class::fn".
 functions=$("$nm_tool" -C --defined-only "$library" 2>/dev/null |
-  awk -v pending="$pending" '
-    BEGIN { n = split(pending, p, "\n"); for (i = 1; i <= n; ++i) skip[p[i]] = 1 }
-    /:$/ { member = substr($0, 1, length($0) - 1); next }
-    $2 == "T" && !(member in skip) { $1 = ""; $2 = ""; sub(/^ +/, ""); print }' |
+  awk '$2 == "T" { $1 = ""; $2 = ""; sub(/^ +/, ""); print }' |
   sed -E ':a; s/<[^<>]*>//g; ta' | sed -E 's/\(.*//; s/.* //' |
   grep -E '^sf::[A-Za-z_]' | grep -v -e '::detail::' -e '::$' | sort -u)
 [ -n "$functions" ] || { echo "check_entry_point_cases.sh: no sf:: functions found in '$library'" >&2; exit 2; }

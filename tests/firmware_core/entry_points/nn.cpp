@@ -273,6 +273,8 @@ void linear_adam_f32() {
   sf::nn::linear_adam_f32(k, kNaN, f, w, m, v, 0, 2);
   sf::nn::linear_adam_f32(k, 1.0f, f, nullptr, m, v, 0, 2);
   sf::nn::linear_adam_f32(k, 1.0f, f, w, m, nullptr, 0, 2);
+  // The NaN coefficients of a refused config (AdamCoefficients::at, optim.h).
+  sf::nn::linear_adam_f32(sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 0), 1.0f, f, w, m, v, 0, 2);
   for (const float* p : {w, m, v}) EXPECT_TRUE(all_equal(p, 6, kSentinel));
 }
 
@@ -338,6 +340,76 @@ void serial_for_run() {
   serial.run(nullptr, nullptr, 3);  // no crash
 }
 
+// The steps between the layers (cnn.h): raw pointers, sizes trusted from cnn_check_call; a
+// null buffer (or null extra with s.extra > 0) does nothing.
+void cnn_flatten() {
+  std::vector<float> act3(2 * kTiny.flat(), 1.0f), flat(2 * kTiny.flat(), kSentinel);
+  sf::nn::cnn_flatten(kTiny, 2, nullptr, flat.data());
+  EXPECT_TRUE(all_equal(flat.data(), flat.size(), kSentinel));
+  sf::nn::cnn_flatten(kTiny, 2, act3.data(), nullptr);  // no crash
+}
+
+void cnn_unflatten() {
+  std::vector<float> dflat(2 * kTiny.flat(), 1.0f), dact3(2 * kTiny.flat(), kSentinel);
+  sf::nn::cnn_unflatten(kTiny, 2, nullptr, dact3.data());
+  EXPECT_TRUE(all_equal(dact3.data(), dact3.size(), kSentinel));
+  sf::nn::cnn_unflatten(kTiny, 2, dflat.data(), nullptr);  // no crash
+}
+
+void cnn_hidden_forward() {
+  std::vector<float> z(2 * kTiny.head_in(), kSentinel);
+  sf::nn::cnn_hidden_forward(kTiny, 2, nullptr, z.data());  // extra = 2 needs its features
+  EXPECT_TRUE(all_equal(z.data(), z.size(), kSentinel));
+  const float extra[4] = {1, 2, 3, 4};
+  sf::nn::cnn_hidden_forward(kTiny, 2, extra, nullptr);  // no crash
+}
+
+void cnn_hidden_backward() {
+  std::vector<float> z(2 * kTiny.head_in(), 1.0f), dz(2 * kTiny.head_in(), kSentinel);
+  sf::nn::cnn_hidden_backward(kTiny, 2, nullptr, dz.data());
+  EXPECT_TRUE(all_equal(dz.data(), dz.size(), kSentinel));
+  sf::nn::cnn_hidden_backward(kTiny, 2, z.data(), nullptr);  // no crash
+}
+
+// The coefficients of t = 0 (no bias correction exists) or of a config adam_f32_step refuses
+// are NaN, so that every function taking coefficients refuses them (optim.h).
+void adam_coefficients_at() {
+  const auto all_nan = [](const sf::nn::AdamCoefficients& k) {
+    return std::isnan(k.step) && std::isnan(k.inv_sqrt_bc2) && std::isnan(k.b1) && std::isnan(k.b2) &&
+           std::isnan(k.a1) && std::isnan(k.a2) && std::isnan(k.eps);
+  };
+  sf::nn::AdamConfig c;
+  EXPECT_TRUE(all_nan(sf::nn::AdamCoefficients::at(c, 0)));
+  c.beta1 = 1.0f;
+  EXPECT_TRUE(all_nan(sf::nn::AdamCoefficients::at(c, 1)));
+  c = sf::nn::AdamConfig{};
+  c.beta2 = -0.5f;
+  EXPECT_TRUE(all_nan(sf::nn::AdamCoefficients::at(c, 1)));
+  c = sf::nn::AdamConfig{};
+  c.lr = kInf;
+  EXPECT_TRUE(all_nan(sf::nn::AdamCoefficients::at(c, 1)));
+  c = sf::nn::AdamConfig{};
+  c.eps = kNaN;
+  EXPECT_TRUE(all_nan(sf::nn::AdamCoefficients::at(c, 1)));
+  const sf::nn::AdamCoefficients k = sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 1);  // and a valid one
+  EXPECT_TRUE(std::isfinite(k.step) && std::isfinite(k.inv_sqrt_bc2));
+}
+
+void adam_f32_apply() {
+  float params[4] = {kSentinel, kSentinel, kSentinel, kSentinel}, grads[4] = {1, 1, 1, 1};
+  float m[4] = {kSentinel, kSentinel, kSentinel, kSentinel}, v[4] = {kSentinel, kSentinel, kSentinel, kSentinel};
+  const sf::nn::AdamCoefficients k = sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 1);
+  sf::nn::adam_f32_apply(k, kNaN, params, grads, m, v, 4, true);
+  sf::nn::adam_f32_apply(k, kInf, params, grads, m, v, 4, true);
+  sf::nn::adam_f32_apply(k, 1.0f, params, grads, nullptr, v, 4, true);
+  sf::nn::adam_f32_apply(k, 1.0f, nullptr, grads, m, v, 4, true);
+  sf::nn::adam_f32_apply(sf::nn::AdamCoefficients::at(sf::nn::AdamConfig{}, 0), 1.0f, params, grads, m, v, 4, true);
+  EXPECT_TRUE(all_equal(params, 4, kSentinel));
+  EXPECT_TRUE(all_equal(m, 4, kSentinel));
+  EXPECT_TRUE(all_equal(v, 4, kSentinel));
+  EXPECT_TRUE(all_equal(grads, 4, 1.0f));  // not cleared either
+}
+
 const EntryPointCase kCases[] = {
     {"sf::nn::check_cnn_shape", check_cnn_shape},
     {"sf::nn::CnnWorkspace::init", cnn_workspace_init},
@@ -366,6 +438,12 @@ const EntryPointCase kCases[] = {
     {"sf::nn::adam_f32_step_and_clear", adam_f32_step_and_clear},
     {"sf::nn::grad_norm_f32", grad_norm_f32},
     {"sf::nn::SerialFor::run", serial_for_run},  // inline: not in nm
+    {"sf::nn::cnn_flatten", cnn_flatten},
+    {"sf::nn::cnn_unflatten", cnn_unflatten},
+    {"sf::nn::cnn_hidden_forward", cnn_hidden_forward},
+    {"sf::nn::cnn_hidden_backward", cnn_hidden_backward},
+    {"sf::nn::AdamCoefficients::at", adam_coefficients_at},
+    {"sf::nn::adam_f32_apply", adam_f32_apply},
 };
 
 const CannotFail kCannotFail[] = {

@@ -244,6 +244,22 @@ void dqn_load() {
   EXPECT_STATUS(t.agent.load(sf::Span<const uint8_t>(nullptr, 0)), StatusCode::kTruncated);
 }
 
+void dqn_saved_precision() {
+  EXPECT_STATUS(sf::rl::DqnAgent::saved_precision(sf::Span<const uint8_t>(nullptr, 0)).status(), StatusCode::kTruncated);
+  const std::vector<uint8_t> other = small_blob();
+  EXPECT_STATUS(sf::rl::DqnAgent::saved_precision(sf::Span<const uint8_t>(other.data(), other.size())).status(),
+                StatusCode::kWrongKind);
+  TinyAgent t;
+  std::vector<uint8_t> blob(sf::rl::DqnAgent::state_blob_bytes(kTiny, tiny_dqn_config(), false));
+  const auto n = t.agent.save(sf::Span<uint8_t>(blob.data(), blob.size()), false);
+  ASSERT_TRUE(n.is_ok());
+  EXPECT_STATUS(sf::rl::DqnAgent::saved_precision(sf::Span<const uint8_t>(blob.data(), n.value() - 1)).status(),
+                StatusCode::kTruncated);
+  const sf::Result<sf::nn::Precision> p = sf::rl::DqnAgent::saved_precision(sf::Span<const uint8_t>(blob.data(), n.value()));
+  ASSERT_TRUE(p.is_ok());  // and the valid call
+  EXPECT_EQ(p.value(), sf::nn::Precision::kF32);
+}
+
 // --- the on-device learner (rl/feature_dqn.h, rl/slow_feature_learner.h) ---
 sf::rl::FeatureDqnConfig tiny_head() {
   sf::rl::FeatureDqnConfig c;
@@ -566,6 +582,7 @@ const EntryPointCase kCases[] = {
     {"sf::rl::DqnAgent::soft_update_target", dqn_soft_update_target},
     {"sf::rl::DqnAgent::save", dqn_save},
     {"sf::rl::DqnAgent::load", dqn_load},
+    {"sf::rl::DqnAgent::saved_precision", dqn_saved_precision},
     {"sf::rl::FeatureDqn::arena_bytes", feature_dqn_arena_bytes},
     {"sf::rl::FeatureDqn::init", feature_dqn_init},
     {"sf::rl::FeatureDqn::q_values", feature_dqn_q_values},
@@ -597,6 +614,7 @@ const CannotFail kCannotFail[] = {
     {"sf::rl::DqnAgent::run_reduce", "private: ParallelFor task of train_step()"},
     {"sf::rl::DqnAgent::run_adam", "private: ParallelFor task of train_step()"},
     {"sf::rl::DqnAgent::train_rows", "private: per-task part of train_step()"},
+    {"sf::rl::DqnAgent::refresh_bf16", "private: rebuilds the bf16 copies after init/load/online() (no arguments)"},
     {"sf::rl::ReplayBuffer::write_slot", "private helper of begin_episode()/add_step()"},
     {"sf::rl::FeatureDqn::forward", "private: the forward pass of q_values()/greedy()/train_batch()"},
     {"sf::rl::SlowFeatureLearner::see", "private: the IncSFA update of begin_episode()/observe()"},

@@ -8,39 +8,29 @@ namespace sf_entry_points {
 namespace {
 
 std::vector<ModuleTables> modules() {
-  return {core_entry_points(), features_entry_points(), nn_entry_points(), rl_entry_points()};
+  return {core_entry_points(),    features_entry_points(), nn_entry_points(),
+          nn_bf16_entry_points(), quant_entry_points(),    rl_entry_points()};
 }
-
-// Written while branches int8 and bf16 add firmware_core code (issue 11 landed in parallel):
-// their functions and new source files are listed here so that merging them keeps CI green,
-// and each still needs a row in kCases. Remove an entry once it has one; add nothing new here.
-const CannotFail kPendingOtherBranches[] = {
-    {"pending-source:kernels.cpp", "branch int8: sf::quant kernels (return Status already)"},
-    {"pending-source:kernels_arm_dsp.cpp", "branch int8"},
-    {"pending-source:kernels_avx512.cpp", "branch int8"},
-    {"pending-source:model.cpp", "branch int8"},
-    {"pending-source:policy_runner.cpp", "branch int8"},
-    {"pending-source:quantize.cpp", "branch int8"},
-    {"pending-source:requant.cpp", "branch int8"},
-    {"pending-source:cnn_bf16.cpp", "branch bf16"},
-    {"pending-source:layers_bf16.cpp", "branch bf16"},
-    {"pending-source:bf16.cpp", "branch bf16"},
-    {"pending-source:gemm_bf16.cpp", "branch bf16"},
-    {"pending-source:optim_bf16.cpp", "branch bf16"},
-    {"pending-source:precision.cpp", "branch bf16"},
-    {"sf::nn::cnn_flatten", "branch bf16 (cnn.cpp)"},
-    {"sf::nn::cnn_unflatten", "branch bf16 (cnn.cpp)"},
-    {"sf::nn::cnn_hidden_forward", "branch bf16 (cnn.cpp)"},
-    {"sf::nn::cnn_hidden_backward", "branch bf16 (cnn.cpp)"},
-    {"sf::nn::AdamCoefficients::at", "branch bf16 (optim.cpp)"},
-    {"sf::nn::adam_f32_apply", "branch bf16 (optim.cpp)"},
-    {"sf::rl::DqnAgent::refresh_bf16", "branch bf16 (dqn.cpp)"},
-    {"sf::rl::DqnAgent::saved_precision", "branch bf16 (dqn.cpp)"},
-};
 
 TEST(EntryPoints, EveryCaseRejectsBadArgumentsAndLeavesOutputsUntouched) {
   for (const ModuleTables& m : modules())
     for (const EntryPointCase& c : m.cases) {
+      SCOPED_TRACE(c.entry_point);
+      c.run();
+    }
+}
+
+// The cases whose entry points need bf16 hardware (nn_bf16.cpp): skipped, with the reason,
+// where precision_supported(kBf16) is not ok (a build without SF_NN_BF16, a CPU or OS
+// without AVX512-BF16), never left out silently.
+TEST(EntryPoints, EveryBf16CaseRejectsBadArgumentsAndLeavesOutputsUntouched) {
+  const Status bf16 = sf::nn::precision_supported(sf::nn::Precision::kBf16);
+  size_t cases = 0;
+  for (const ModuleTables& m : modules()) cases += m.hardware_cases.size();
+  ASSERT_GT(cases, 0u);
+  if (!bf16.is_ok()) GTEST_SKIP() << cases << " bf16 entry-point cases need bf16 hardware: " << bf16.message();
+  for (const ModuleTables& m : modules())
+    for (const EntryPointCase& c : m.hardware_cases) {
       SCOPED_TRACE(c.entry_point);
       c.run();
     }
@@ -56,7 +46,6 @@ TEST(EntryPoints, TablesNameEachFunctionOnce) {
       names.push_back(c.entry_point);
     }
   }
-  for (const CannotFail& c : kPendingOtherBranches) names.push_back(c.entry_point);
   for (size_t i = 0; i < names.size(); ++i)
     for (size_t j = i + 1; j < names.size(); ++j) EXPECT_STRNE(names[i], names[j]) << "listed twice";
 }
