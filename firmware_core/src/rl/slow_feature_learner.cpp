@@ -120,6 +120,7 @@ void SlowFeatureLearner::train() {
 }
 
 uint32_t SlowFeatureLearner::greedy(const int8_t* state, float* q) {
+  if (!x_) return 0;  // before init(): c_ is not the caller's config, so q's length is unknown
   if (!has_snapshot_ || !state) {
     if (q)
       for (uint32_t a = 0; a < c_.head.actions; ++a) q[a] = 0.0f;

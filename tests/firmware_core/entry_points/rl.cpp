@@ -422,7 +422,8 @@ void sfl_greedy() {
   sf::rl::SlowFeatureLearner never;
   const int8_t h[4] = {1, 2, 3, 4};
   float q[2] = {kSentinel, kSentinel};
-  EXPECT_EQ(never.greedy(h, q), 0u);
+  EXPECT_EQ(never.greedy(h, q), 0u);  // before init(): the default config's 9 actions are not q's 2
+  EXPECT_TRUE(all_equal(q, 2, kSentinel));
   TinyLearner t;
   EXPECT_EQ(t.learner.greedy(nullptr, q), 0u);  // before a snapshot / null: action 0, zero Q
   EXPECT_EQ(q[0], 0.0f);

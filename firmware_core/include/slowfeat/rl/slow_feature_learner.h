@@ -74,7 +74,8 @@ class SlowFeatureLearner {
                  bool* trained = nullptr);
 
   // The head's greedy action (and Q-values, if q != nullptr) for a state, through the current
-  // snapshot; 0 before the first snapshot.
+  // snapshot; 0 (and zero Q-values) before the first snapshot or for a null state; 0 and q
+  // untouched before init().
   uint32_t greedy(const int8_t* state, float* q = nullptr);
   // Slow features of a state through the snapshot (k floats); nothing written before the first
   // snapshot or for a null pointer.
