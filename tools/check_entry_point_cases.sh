@@ -1,35 +1,37 @@
 #!/usr/bin/env bash
 # Every public firmware_core function must have a bad-argument case: fails when a function
 # that libfirmware_core.a defines (strong text symbols in namespace sf, outside anonymous and
-# detail namespaces) is named, in double quotes, in neither table of the test source
-# (kCases / kCannotFail in tests/firmware_core/entry_points_test.cpp).
+# detail namespaces) is named, in double quotes, in no case source: the tables kCases /
+# kCannotFail of tests/firmware_core/entry_points/*.cpp, one source per module.
 #
-#   tools/check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]
+#   tools/check_entry_point_cases.sh NM LIBRARY CASES [NAMESPACE...]
 #
-# NAMESPACE... (core, features, nn, rl) restricts the check to those parts of sf; without it
+# CASES is the folder of case sources (every *.cpp and *.h in it) or one source file.
+# Every object of the library is checked: there is no list of exempt sources or functions.
+# NAMESPACE... (core, features, nn, quant, rl) restricts the check to those parts of sf; without it
 # every sf function is checked. Inline and template functions are weak or absent in nm, so
 # the test lists those by hand.
 #
 # Test of the check itself: removing any row from kCases makes it fail, naming the function.
 set -euo pipefail
-nm_tool="${1:?usage: check_entry_point_cases.sh NM LIBRARY TEST_SOURCE [NAMESPACE...]}"
+nm_tool="${1:?usage: check_entry_point_cases.sh NM LIBRARY CASES [NAMESPACE...]}"
 library="${2:?no library}"
-source="${3:?no test source}"
+cases="${3:?no case folder or source}"
 shift 3
 [ -f "$library" ] || { echo "check_entry_point_cases.sh: no library at '$library'" >&2; exit 2; }
-[ -f "$source" ] || { echo "check_entry_point_cases.sh: no test source at '$source'" >&2; exit 2; }
-
-# Object files named as "pending-source:NAME" in the test source (sources that another branch
-# adds while this check lands) are skipped; every other object is checked.
-pending=$(grep -o '"pending-source:[^"]*"' "$source" | sed -E 's/"pending-source:(.*)"/\1.o/' | sort -u || true)
+if [ -d "$cases" ]; then
+  mapfile -t sources < <(find "$cases" -maxdepth 1 -type f \( -name '*.cpp' -o -name '*.h' \) | sort)
+elif [ -f "$cases" ]; then
+  sources=("$cases")
+else
+  echo "check_entry_point_cases.sh: no case folder or source at '$cases'" >&2; exit 2
+fi
+[ "${#sources[@]}" -gt 0 ] || { echo "check_entry_point_cases.sh: no *.cpp or *.h in '$cases'" >&2; exit 2; }
 
 # "T" only: out-of-line copies of inline functions and template instantiations are weak ("W").
 # Demangled "R ns::Class::fn<T>(args) const" -> "ns::Class::fn".
 functions=$("$nm_tool" -C --defined-only "$library" 2>/dev/null |
-  awk -v pending="$pending" '
-    BEGIN { n = split(pending, p, "\n"); for (i = 1; i <= n; ++i) skip[p[i]] = 1 }
-    /:$/ { member = substr($0, 1, length($0) - 1); next }
-    $2 == "T" && !(member in skip) { $1 = ""; $2 = ""; sub(/^ +/, ""); print }' |
+  awk '$2 == "T" { $1 = ""; $2 = ""; sub(/^ +/, ""); print }' |
   sed -E ':a; s/<[^<>]*>//g; ta' | sed -E 's/\(.*//; s/.* //' |
   grep -E '^sf::[A-Za-z_]' | grep -v -e '::detail::' -e '::$' | sort -u)
 [ -n "$functions" ] || { echo "check_entry_point_cases.sh: no sf:: functions found in '$library'" >&2; exit 2; }
@@ -56,8 +58,8 @@ checked=0
 while IFS= read -r fn; do
   [ -n "$fn" ] || continue
   checked=$((checked + 1))
-  if ! grep -q -F "\"$fn\"" "$source"; then
-    echo "NO CASE: $fn is defined in $(basename "$library") but named in neither kCases nor kCannotFail of $source"
+  if ! grep -q -F "\"$fn\"" "${sources[@]}"; then
+    echo "NO CASE: $fn is defined in $(basename "$library") but named in no kCases or kCannotFail of $cases"
     missing=$((missing + 1))
   fi
 done <<<"$functions"
