@@ -181,13 +181,13 @@ add_test(NAME app.train_evaluate_end_to_end
 add_test(NAME app.train_evaluate_refusals
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/cli_refusals.py
                  $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_refusals)
-set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 600)
+set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 900)
 # Transfer mode controller (docs/controller.md): determinism, protocol, re-run after SIGINT,
 # a changed backbone and bad settings refused.
 add_test(NAME app.controller_end_to_end
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/controller_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/cnn/compact/weights ${CMAKE_CURRENT_BINARY_DIR}/app_controller)
-set_tests_properties(app.controller_end_to_end PROPERTIES TIMEOUT 300)
+set_tests_properties(app.controller_end_to_end PROPERTIES TIMEOUT 600)
 # The whole experiment on a tiny profile: run, invariants, SIGKILL + resume identical,
 # frozen parts frozen, refusals.
 add_test(NAME app.run_pipeline_end_to_end

@@ -6,18 +6,45 @@
 #
 #   tools/test.sh              everything
 #   tools/test.sh host         one preset (host | host-asan | cortex-m7 | host-fuzz | host-tsan)
+#
+# It says what machine it ran on and how long each step took, first and last (also when a step
+# fails), so that a slow or failed run elsewhere can be told apart from a regression.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
-tools/setup.sh
+timings=()
+
+machine() {
+  local cpu isa
+  cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n1)
+  isa=$(grep -o -w -E 'avx2|fma|avx512f|avx512_vnni|avx512_bf16' /proc/cpuinfo | sort -u | tr '\n' ' ')
+  echo "machine: ${cpu:-unknown cpu}; ${isa:-no avx2}; nproc $(nproc), online $(getconf _NPROCESSORS_ONLN);" \
+       "load $(cut -d' ' -f1-3 /proc/loadavg)"
+}
+step() {  # step NAME COMMAND...: runs it, records its time
+  local t0=$(date +%s)
+  "${@:2}"
+  timings+=("$1 $(( $(date +%s) - t0 )) s")
+}
+summary() {
+  local rc=$?
+  local what="passed"
+  [ "$rc" -eq 0 ] || what="FAILED (exit $rc)"
+  local IFS=,
+  echo "tools/test.sh: $what after $(( $(date +%s) - start )) s (${timings[*]:-nothing finished})"
+  machine
+}
+trap summary EXIT
+
+machine
+step setup tools/setup.sh
 presets=("$@")
 [ ${#presets[@]} -gt 0 ] || presets=(host host-asan cortex-m7 host-fuzz host-tsan)
 jobs=$(nproc)
 for preset in "${presets[@]}"; do
   echo "== $preset: configure and build =="
   cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset" --parallel "$jobs"
+  step "$preset-build" cmake --build --preset "$preset" --parallel "$jobs"
   echo "== $preset: test =="
-  ctest --preset "$preset" --parallel "$jobs"
+  step "$preset-test" ctest --preset "$preset" --parallel "$jobs"
 done
-echo "tools/test.sh: all presets passed (${presets[*]}) in $(( $(date +%s) - start )) s"
