@@ -21,15 +21,18 @@ machine() {
   echo "machine: ${cpu:-unknown cpu}; ${isa:-no avx2}; nproc $(nproc), online $(getconf _NPROCESSORS_ONLN);" \
        "load $(cut -d' ' -f1-3 /proc/loadavg)"
 }
+running=""
 step() {  # step NAME COMMAND...: runs it, records its time
   local t0=$(date +%s)
+  running=$1
   "${@:2}"
   timings+=("$1 $(( $(date +%s) - t0 )) s")
+  running=""
 }
 summary() {
   local rc=$?
   local what="passed"
-  [ "$rc" -eq 0 ] || what="FAILED (exit $rc)"
+  [ "$rc" -eq 0 ] || what="FAILED in ${running:-a step} (exit $rc)"
   local IFS=,
   echo "tools/test.sh: $what after $(( $(date +%s) - start )) s (${timings[*]:-nothing finished})"
   machine
@@ -43,7 +46,7 @@ presets=("$@")
 jobs=$(nproc)
 for preset in "${presets[@]}"; do
   echo "== $preset: configure and build =="
-  cmake --preset "$preset" >/dev/null
+  step "$preset-configure" cmake --preset "$preset" >/dev/null
   step "$preset-build" cmake --build --preset "$preset" --parallel "$jobs"
   echo "== $preset: test =="
   step "$preset-test" ctest --preset "$preset" --parallel "$jobs"
