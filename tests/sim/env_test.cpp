@@ -190,8 +190,9 @@ TEST(Env, FrameHashSequenceIsTheSameOnEveryRun) {
   const std::vector<uint32_t> h = frame_hashes(c, 11, 200);
   const uint32_t crc = sf::crc32(h.data(), h.size() * sizeof(uint32_t));
   EXPECT_EQ(h.size(), 201u);
-  // 0x594ad7cf since the exact tip motion and the true-disc configuration limits (docs/twin.md).
-  EXPECT_EQ(crc, 0x594ad7cfu) << std::hex << "0x" << crc;
+  // 0x07a4dd52 since the goal marker is drawn at the 5 cm reach radius (docs/twin.md; before:
+  // 0x594ad7cf, the exact tip motion and the true-disc configuration limits).
+  EXPECT_EQ(crc, 0x07a4dd52u) << std::hex << "0x" << crc;
 }
 
 TEST(Env, InfoCarriesJointAnglesOfTheTip) {

@@ -158,7 +158,7 @@ void Rasterizer::set_static_scene(const ObstacleShape& obstacle, Vec2 goal) {
              Vec2{kTableHalfX, kTableHalfY}, Vec2{-kTableHalfX, kTableHalfY}};
   table.count = 4;
   fill_polygons(&background_, &table, 1, colours::kTable);
-  fill_disc(&background_, goal, kGoalRadius, colours::kGoal);
+  fill_disc(&background_, goal, kGoalMarkerRadius, colours::kGoal);
   fill_polygons(&background_, obstacle.piece.data(), obstacle.count, colours::kObstacle);
 }
 

@@ -20,8 +20,13 @@ Task parse_task(const std::string& name, const std::string& what);
 constexpr double kTableHalfX = 0.40;    // table x in [-0.40, 0.40]
 constexpr double kTableHalfY = 0.50;    // table y in [-0.50, 0.50]
 constexpr double kTipRadius = 0.03;
-constexpr double kGoalRadius = 0.03;    // the drawn marker
+constexpr double kGoalRadius = 0.03;    // the goal's body: placement and clearance (SPEC 2)
 constexpr double kGoalReachedDistance = 0.05;
+// The drawn marker covers exactly where an episode ends (tip centre within 5 cm), not the
+// SPEC's 3 cm disc: with the small marker the network sees the goal but not the region that
+// pays, and learned policies stopped 1-4 cm short and oscillated (issue 18's screen,
+// docs/learning.md). Drawn under the obstacle, so it never hides an obstacle pixel.
+constexpr double kGoalMarkerRadius = kGoalReachedDistance;
 constexpr double kDistractorRadius = 0.025;
 constexpr double kStepLength = 0.02;    // tip move per action
 constexpr double kDistractorStep = 0.01;  // distractor move per step
