@@ -2,6 +2,7 @@
 // test on the pixel corridor (corridor.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -333,6 +334,54 @@ TEST(Dqn, RewardScaleScalesTheStoredRewards) {
   DqnAgent bad;
   sf::Pcg32 init(1), rng(2);
   EXPECT_EQ(bad.init(s, half, mem.arena, init, rng).code(), sf::StatusCode::kInvalidArgument);
+}
+
+// Advantage learning keeps the greedy policy and widens the action gaps: on the corridor both
+// learners become optimal from every start, and the gap between the greedy action's value and
+// the runner-up's (at the fixed point 1 / (1 - alpha) = 4 times the plain one) is clearly
+// wider. advantage_alpha outside [0, 1) is refused naming the field.
+TEST(Dqn, AdvantageLearningWidensTheActionGapsAndKeepsTheGreedyPolicy) {
+  const sf::nn::CnnShape s = kTinyCnn;
+  auto mean_gap = [&](DqnAgent& agent) {
+    double sum = 0.0;
+    for (int goal : {0, Corridor::kCells - 1})
+      for (int start = 1; start <= 5; ++start) {
+        Corridor env;
+        env.reset_to(start, goal);
+        float q[9];
+        agent.greedy(env.frame(), nullptr, q);
+        std::sort(q, q + 9);
+        sum += q[8] - q[7];
+      }
+    return sum / 10.0;
+  };
+  double gaps[2];
+  const float alphas[2] = {0.0f, 0.75f};
+  for (int i = 0; i < 2; ++i) {
+    DqnConfig c = small_config();
+    c.train_every = 2;
+    c.advantage_alpha = alphas[i];
+    Learner l(s, c, 42);
+    Corridor env;
+    sf::Pcg32 env_rng(7);
+    bool in_episode = false;
+    run(l.agent, env, env_rng, 2000, in_episode);
+    double got, best;
+    int optimal;
+    evaluate(l.agent, got, best, optimal);
+    EXPECT_EQ(optimal, 10) << "alpha " << alphas[i];
+    gaps[i] = mean_gap(l.agent);
+  }
+  std::printf("mean action gap: plain %.4f, advantage learning (alpha 0.75) %.4f\n", gaps[0], gaps[1]);
+  EXPECT_GT(gaps[1], 2.0 * gaps[0]);
+  DqnConfig bad_config = small_config();
+  bad_config.advantage_alpha = 1.0f;
+  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, bad_config));
+  DqnAgent bad;
+  sf::Pcg32 init(1), rng(2);
+  const sf::Status st = bad.init(s, bad_config, mem.arena, init, rng);
+  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(st.message()).find("advantage_alpha"), std::string::npos) << st.message();
 }
 
 // Evaluating in the middle of a run (greedy and epsilon-greedy actions with the caller's

@@ -62,6 +62,8 @@ Status DqnAgent::init(const nn::CnnShape& shape, const DqnConfig& config, Arena&
     return Status(StatusCode::kInvalidArgument, "dqn: target_tau must lie in [0, 1] (0 = hard copies)");
   if (!(config.reward_scale > 0.0f) || !std::isfinite(config.reward_scale))
     return Status(StatusCode::kInvalidArgument, "dqn: reward_scale must be finite > 0");
+  if (!(config.advantage_alpha >= 0.0f && config.advantage_alpha < 1.0f))
+    return Status(StatusCode::kInvalidArgument, "dqn: advantage_alpha must lie in [0, 1) (0 = plain targets)");
   SF_RETURN_IF_ERROR(nn::check_cnn_shape(shape));
   ready_ = false;
   shape_ = shape;
@@ -217,6 +219,16 @@ void DqnAgent::train_rows(uint32_t t) {
     const float* q = task.act.q + static_cast<size_t>(i) * a_n;
     const float next = q[config_.double_dqn ? best_[row0 + i] : argmax(q, a_n)];
     y_[row0 + i] += discount_[row0 + i] * next;
+  }
+  // Advantage learning: minus alpha x the taken action's gap below the greedy one at s, by the
+  // target network.
+  if (config_.advantage_alpha > 0.0f) {
+    nn::cnn_load_frames(shape_, frames_ + row0, n, task.act.x0);
+    forward(target_, target_bf16_, ex, task.act, false);
+    for (uint32_t i = 0; i < n; ++i) {
+      const float* q = task.act.q + static_cast<size_t>(i) * a_n;
+      y_[row0 + i] -= config_.advantage_alpha * (q[argmax(q, a_n)] - q[actions_[row0 + i]]);
+    }
   }
   // Online forward; Huber loss on the taken action's Q, averaged over the whole batch.
   nn::cnn_load_frames(shape_, frames_ + row0, n, task.learn.x0);

@@ -73,6 +73,8 @@ Settings settings_of(TrainConfig& c, const std::string& p) {
   s.add(p + "dqn.eval_epsilon", &d.eval_epsilon, 0.0, 1.0, "exploration of the evaluated policy");
   s.add(p + "dqn.double_dqn", &d.double_dqn, "double DQN targets");
   s.add(p + "dqn.n_step", &d.n_step, 1, 100, "n-step returns (1 = one-step DQN)");
+  s.add(p + "dqn.advantage_alpha", &d.advantage_alpha, 0.0, 0.999,
+        "advantage learning: target minus alpha x the action's gap below the greedy one (0 = off)");
   s.add(p + "dqn.precision", &c.precision, {"fp32", "bf16"},
         "train-step products: fp32, or bf16 with float32 master weights (AVX512-BF16 hosts; results differ)");
   EvaluationSettings& e = c.evaluation;
@@ -159,13 +161,14 @@ nlohmann::json identity_of(const nlohmann::json& resolved) {
   if (!(id.contains("transfer") && id["transfer"].is_object() && id["transfer"].value("mode", "") == "controller"))
     id.erase("controller");
   // Runs written before dqn.precision existed are fp32 runs: absent and "fp32" are one job.
-  // Likewise runs written before dqn.target_tau / dqn.reward_scale existed used hard copies and
-  // unscaled rewards.
+  // Likewise runs written before dqn.target_tau / dqn.reward_scale / dqn.advantage_alpha existed
+  // used hard copies, unscaled rewards and plain targets.
   if (id.contains("dqn") && id["dqn"].is_object()) {
     nlohmann::json& d = id["dqn"];
     if (d.value("precision", "fp32") == "fp32") d.erase("precision");
     if (d.value("target_tau", 0.0) == 0.0) d.erase("target_tau");
     if (d.value("reward_scale", 1.0) == 1.0) d.erase("reward_scale");
+    if (d.value("advantage_alpha", 0.0) == 0.0) d.erase("advantage_alpha");
   }
   return id;
 }

@@ -75,6 +75,13 @@ struct DqnConfig {
   uint64_t epsilon_decay_steps = 0;
   float eval_epsilon = 0.05f;        // act_eval()
   bool double_dqn = false;
+  // Advantage learning (Bellemare et al. 2016, "Increasing the action gap"): the target
+  // subtracts advantage_alpha x (max_b Q_target(s, b) - Q_target(s, a)), so that actions worse
+  // than the greedy one lose value faster than plain Bellman targets let them; at the fixed
+  // point the gaps are 1 / (1 - alpha) times wider and the greedy action is unchanged. For the
+  // paper's reward, whose gaps are ~0.1 on values of 10-13 (docs/learning.md). In [0, 1);
+  // 0 = plain targets (one more target forward per train step otherwise).
+  float advantage_alpha = 0.0f;
   // n-step returns: the target sums up to n discounted rewards of the same episode and
   // bootstraps with gamma^m from the state m <= n steps later (1 = the paper's one-step DQN).
   uint32_t n_step = 1;
