@@ -147,6 +147,16 @@ struct Learner {
   DqnAgent agent;
 };
 
+// init() refuses `c` with kInvalidArgument and a message naming `field`.
+void expect_init_refuses(const sf::nn::CnnShape& s, const DqnConfig& c, const char* field) {
+  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, c));
+  DqnAgent bad;
+  sf::Pcg32 init(1), rng(2);
+  const sf::Status st = bad.init(s, c, mem.arena, init, rng);
+  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(st.message()).find(field), std::string::npos) << st.message();
+}
+
 // Runs `steps` environment steps of the training loop.
 void run(DqnAgent& agent, Corridor& env, sf::Pcg32& env_rng, uint64_t steps, bool& in_episode) {
   for (uint64_t i = 0; i < steps; ++i) {
@@ -293,12 +303,7 @@ TEST(Dqn, SoftTargetFollowsTheOnlineWeights) {
   run(copy.agent, env, env_rng, 45, in_ep);
   EXPECT_EQ(0, std::memcmp(copy.agent.target(), copy.agent.online(), s.param_bytes()));
   c.target_tau = 1.5f;
-  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, c));
-  DqnAgent bad;
-  sf::Pcg32 init(1), rng(2);
-  const sf::Status st = bad.init(s, c, mem.arena, init, rng);
-  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
-  EXPECT_NE(std::string(st.message()).find("target_tau"), std::string::npos) << st.message();
+  expect_init_refuses(s, c, "target_tau");
 }
 
 // reward_scale multiplies what the replay stores (the learner's regression targets), and
@@ -330,10 +335,7 @@ TEST(Dqn, RewardScaleScalesTheStoredRewards) {
   EXPECT_GT(a.agent.grad_steps(), 10u);
   EXPECT_EQ(0, std::memcmp(a.agent.online(), b.agent.online(), s.param_bytes()));
   half.reward_scale = 0.0f;
-  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, half));
-  DqnAgent bad;
-  sf::Pcg32 init(1), rng(2);
-  EXPECT_EQ(bad.init(s, half, mem.arena, init, rng).code(), sf::StatusCode::kInvalidArgument);
+  expect_init_refuses(s, half, "reward_scale");
 }
 
 // Advantage learning keeps the greedy policy and widens the action gaps: on the corridor both
@@ -374,14 +376,9 @@ TEST(Dqn, AdvantageLearningWidensTheActionGapsAndKeepsTheGreedyPolicy) {
   }
   std::printf("mean action gap: plain %.4f, advantage learning (alpha 0.75) %.4f\n", gaps[0], gaps[1]);
   EXPECT_GT(gaps[1], 2.0 * gaps[0]);
-  DqnConfig bad_config = small_config();
-  bad_config.advantage_alpha = 1.0f;
-  sf::test::OwnedArena mem(DqnAgent::arena_bytes(s, bad_config));
-  DqnAgent bad;
-  sf::Pcg32 init(1), rng(2);
-  const sf::Status st = bad.init(s, bad_config, mem.arena, init, rng);
-  EXPECT_EQ(st.code(), sf::StatusCode::kInvalidArgument);
-  EXPECT_NE(std::string(st.message()).find("advantage_alpha"), std::string::npos) << st.message();
+  DqnConfig bad = small_config();
+  bad.advantage_alpha = 1.0f;
+  expect_init_refuses(s, bad, "advantage_alpha");
 }
 
 // Evaluating in the middle of a run (greedy and epsilon-greedy actions with the caller's
