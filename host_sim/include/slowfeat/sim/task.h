@@ -23,9 +23,9 @@ constexpr double kTipRadius = 0.03;
 constexpr double kGoalRadius = 0.03;    // the goal's body: placement and clearance (SPEC 2)
 constexpr double kGoalReachedDistance = 0.05;
 // The drawn marker covers exactly where an episode ends (tip centre within 5 cm), not the
-// SPEC's 3 cm disc: with the small marker the network sees the goal but not the region that
-// pays, and learned policies stopped 1-4 cm short and oscillated (issue 18's screen,
-// docs/learning.md). Drawn under the obstacle, so it never hides an obstacle pixel.
+// SPEC's 3 cm disc, which shows only the middle of the region that pays. Paired screen on two
+// seeds: 73.0 against 64.8 % of the path (docs/learning.md, issue 18). A build-time choice (the
+// frames are the twin's identity); drawn under the obstacle, so it never hides an obstacle pixel.
 constexpr double kGoalMarkerRadius = kGoalReachedDistance;
 constexpr double kDistractorRadius = 0.025;
 constexpr double kStepLength = 0.02;    // tip move per action
