@@ -110,6 +110,26 @@ TEST(Settings, PrecisionReachesTheLearnerAndOldRunsStayFp32) {
   EXPECT_FALSE(sf::experiment::differing_keys(sf::experiment::identity_of(old), sf::experiment::identity_of(j)).empty());
 }
 
+// Advantage learning is on by default (the learning study); a run.json written before the key
+// existed trained plain targets: it loads as alpha 0 and is a different job from today's
+// default, the same job as --set dqn.advantage_alpha=0.
+TEST(Settings, AdvantageAlphaDefaultsOnAndOldRunsLoadAsPlainTargets) {
+  TrainConfig now;
+  EXPECT_EQ(now.dqn.advantage_alpha, 0.9f);
+  EXPECT_EQ(sf::experiment::train_config_from_json(sf::experiment::to_json(now), "run.json").dqn.advantage_alpha, 0.9f);
+  nlohmann::json old = sf::experiment::to_json(now);
+  old["dqn"].erase("advantage_alpha");
+  EXPECT_EQ(sf::experiment::train_config_from_json(old, "run.json").dqn.advantage_alpha, 0.0f);
+  TrainConfig plain;
+  sf::experiment::settings_of(plain).apply_assignment("dqn.advantage_alpha=0", "--set");
+  EXPECT_TRUE(sf::experiment::differing_keys(sf::experiment::identity_of(old),
+                                             sf::experiment::identity_of(sf::experiment::to_json(plain)))
+                  .empty());
+  EXPECT_FALSE(sf::experiment::differing_keys(sf::experiment::identity_of(old),
+                                              sf::experiment::identity_of(sf::experiment::to_json(now)))
+                   .empty());
+}
+
 TEST(Seeds, DerivationIsStatelessAndSeparatesPurposes) {
   using sf::experiment::derive_seed;
   using sf::experiment::Purpose;

@@ -9,14 +9,19 @@ namespace sf {
 namespace experiment {
 
 rl::DqnConfig TrainConfig::default_dqn() {
-  // SPEC section 3 values, except two the paper leaves unstated, chosen by the learnability
+  // SPEC section 3 values, except three the paper leaves unstated, chosen by the learnability
   // study (docs/learning.md): with the paper's reward the action gaps are ~0.1, and a target
   // copied every 1,000 steps (250 gradient steps) chases its own noise; a 10,000-step period
-  // and double-DQN targets learn faster and generalise better. epsilon_decay_steps 0 = auto
-  // (see epsilon_decay_steps()).
+  // and double-DQN targets learn faster and generalise better. Gaps that narrow also let the
+  // greedy policy settle into loops on some seeds (half the test episodes stuck); advantage
+  // learning at 0.9 widens them tenfold at the fixed point, and paired on two seeds it gained
+  // 11 and 21 points of the path and freed the failing seed from its loops (docs/learning.md,
+  // "Screen against the failure analysis").
+  // epsilon_decay_steps 0 = auto (see epsilon_decay_steps()).
   rl::DqnConfig c;
   c.target_update_every = 10000;
   c.double_dqn = true;
+  c.advantage_alpha = 0.9f;
   return c;
 }
 
@@ -149,6 +154,11 @@ nlohmann::json to_json(const TrainConfig& config) {
 TrainConfig train_config_from_json(const nlohmann::json& value, const std::string& what) {
   TrainConfig c;
   settings_of(c).apply(value, what);
+  // A run.json holds every setting (to_json), so an absent one predates it: runs written before
+  // dqn.advantage_alpha existed trained with plain targets, not with today's default.
+  if (value.is_object() && value.contains("dqn") && value["dqn"].is_object() &&
+      !value["dqn"].contains("advantage_alpha"))
+    c.dqn.advantage_alpha = 0.0f;
   validate(c, what);
   return c;
 }
