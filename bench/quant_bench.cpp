@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "slowfeat/core/rng.h"
-#include "slowfeat/host/frame_recorder.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/frame_recorder.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/quant/policy_runner.h"
 
@@ -20,21 +20,21 @@ namespace {
 using sf::quant::KernelPath;
 
 struct Fixture {
-  sf::host::QuantPolicyHost q;
-  sf::host::Frames frames;
+  sf::deploy::QuantPolicyHost q;
+  sf::deploy::Frames frames;
 };
 
 const Fixture& fixture() {
   static const Fixture f = [] {
-    sf::host::FloatPolicyHost p;
+    sf::deploy::FloatPolicyHost p;
     p.net.shape = sf::nn::kPaperCnn;
     p.net.params.assign(p.net.shape.param_floats(), 0.0f);
     sf::Pcg32 rng(1);
     sf::nn::cnn_init_params(p.net.shape, p.net.params.data(), rng);
-    sf::host::RecordOptions o;
+    sf::deploy::RecordOptions o;
     o.frames_per_task = 128;
-    Fixture x{sf::host::QuantPolicyHost(), sf::host::record_frames(o).frames};
-    x.q = sf::host::QuantPolicyHost::quantize(p, sf::host::calibrate(p, x.frames, {}));
+    Fixture x{sf::deploy::QuantPolicyHost(), sf::deploy::record_frames(o).frames};
+    x.q = sf::deploy::QuantPolicyHost::quantize(p, sf::deploy::calibrate(p, x.frames, {}));
     return x;
   }();
   return f;

@@ -43,7 +43,7 @@ add_library(host_sim STATIC
   src/host/png.cpp
   src/host/gif.cpp
   src/sim/episode_writer.cpp
-  src/host/config_files.cpp
+  src/sim/config_files.cpp
 )
 target_include_directories(host_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(host_sim PUBLIC firmware_core host_io box2d::box2d nlohmann_json::nlohmann_json
@@ -108,11 +108,11 @@ target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_c
 # The int8 policy on the host: run-directory resolution, calibration, quantisation, model files,
 # the C++ export, batched int8/float forwards, recorded frames (slowfeat export / quant).
 add_library(host_quant STATIC
-  src/host/frame_recorder.cpp
-  src/host/quant_codegen.cpp
-  src/host/quant_export.cpp
-  src/host/quant_evaluation.cpp
-  src/host/quant_policy.cpp
+  src/deploy/frame_recorder.cpp
+  src/deploy/quant_codegen.cpp
+  src/deploy/quant_export.cpp
+  src/deploy/quant_evaluation.cpp
+  src/deploy/quant_policy.cpp
 )
 target_include_directories(host_quant PUBLIC include)
 target_link_libraries(host_quant PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)

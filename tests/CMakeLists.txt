@@ -234,8 +234,9 @@ slowfeat_test(job_runner_test
 # Fuzz targets of the readers of our formats (docs/fuzzing.md).
 add_subdirectory(fuzz)
 
-# int8: kernels, quantisation, arena plan, policy runner, export (tests/quant).
+# int8: kernels, quantisation, arena plan (tests/quant); the int8 policy on the host, its export and
+# its comparison with the float policy (tests/deploy).
 slowfeat_test(quant_test
-  SOURCES quant/kernels_test.cpp quant/policy_test.cpp quant/evaluation_test.cpp
+  SOURCES quant/kernels_test.cpp deploy/quant_policy_test.cpp deploy/quant_evaluation_test.cpp
   LIBS firmware_core host_quant slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)

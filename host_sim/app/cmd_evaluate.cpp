@@ -16,7 +16,7 @@
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/train_config.h"
 #include "slowfeat/experiment/transfer.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 
 namespace sf {
 namespace app {
@@ -72,7 +72,7 @@ void evaluate_reference(const EvaluateOptions& o) {
   request.protocol = protocol_of(o);
   if (!o.configs.empty()) {
     sim::Task file_task;
-    request.given_test = host::load_configs(o.configs, &file_task);
+    request.given_test = sim::load_configs(o.configs, &file_task);
     request.given_from = o.configs;
     if (file_task != request.task)
       throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) + " configurations, --task is " +

@@ -10,13 +10,13 @@
 #include <string>
 
 #include "commands.h"
-#include "slowfeat/host/quant_export.h"
+#include "slowfeat/deploy/quant_export.h"
 
 namespace sf {
 namespace app {
 
 void add_export_command(CLI::App& app, ExitStatus& /*exit*/) {
-  auto o = std::make_shared<host::ExportSettings>();
+  auto o = std::make_shared<deploy::ExportSettings>();
   auto quantize = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("export", "Quantise a policy (run directory or weights) to int8 for the controller");
@@ -31,9 +31,9 @@ void add_export_command(CLI::App& app, ExitStatus& /*exit*/) {
   cmd->add_option("--out", *out, "output directory")->required();
   cmd->callback([o, quantize, out] {
     if (*quantize != "int8") throw UsageError("--quantize: only 'int8' is supported, got '" + *quantize + "'");
-    host::ExportOutcome r;
+    deploy::ExportOutcome r;
     try {
-      r = host::export_int8(*o, *out);
+      r = deploy::export_int8(*o, *out);
     } catch (const std::invalid_argument& e) {
       throw UsageError(e.what());
     }

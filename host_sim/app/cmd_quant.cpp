@@ -20,11 +20,11 @@
 #include "commands.h"
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/host/files.h"
-#include "slowfeat/host/frame_recorder.h"
+#include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/host/progress.h"
-#include "slowfeat/host/quant_evaluation.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_evaluation.h"
+#include "slowfeat/deploy/quant_policy.h"
 
 namespace sf {
 namespace app {
@@ -50,7 +50,7 @@ quant::KernelPath parse_path(const std::string& s) {
 }
 
 void run_record(const QuantOptions& o) {
-  host::RecordOptions r;
+  deploy::RecordOptions r;
   if (o.task == "primary") r.tasks = {sim::Task::kPrimary};
   else if (o.task == "secondary") r.tasks = {sim::Task::kSecondary};
   else if (o.task != "both") throw UsageError("--task: unknown task '" + o.task + "' (primary, secondary, both)");
@@ -58,23 +58,23 @@ void run_record(const QuantOptions& o) {
   r.frames_per_task = o.frames_per_task;
   r.seed = o.seed;
   r.random_fraction = o.random_fraction;
-  const host::RecordedFrames rec = host::record_frames(r);
+  const deploy::RecordedFrames rec = deploy::record_frames(r);
   const size_t n = rec.frames.count;
-  host::write_recorded_frames(rec, o.out);
+  deploy::write_recorded_frames(rec, o.out);
   std::printf("quant record: %zu frames, %zu episodes (%s, %zu per task, seed %llu) -> "
               "%s/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy\n", n, rec.lengths.size(),
               o.task.c_str(), o.frames_per_task, static_cast<unsigned long long>(o.seed), o.out.c_str());
 }
 
 void run_forward(const QuantOptions& o) {
-  const host::QuantPolicyHost q = host::QuantPolicyHost::read(o.model);
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::read(o.model);
   const quant::QuantPolicy& p = q.policy();
-  const host::Frames frames = host::read_frames(o.frames, p.net.shape);
+  const deploy::Frames frames = deploy::read_frames(o.frames, p.net.shape);
   const quant::KernelPath path = parse_path(o.path);
-  const host::PolicyOutputs out = host::int8_forward(p, frames, nullptr, path);
+  const deploy::PolicyOutputs out = deploy::int8_forward(p, frames, nullptr, path);
   if (!o.out.empty()) host::write_npy<float>(o.out, {frames.count, out.actions}, out.q.data());
   if (!o.raw.empty()) {
-    const std::vector<uint8_t> raw = host::raw_outputs(out);
+    const std::vector<uint8_t> raw = deploy::raw_outputs(out);
     host::write_file_atomic(o.raw, raw.data(), raw.size());
   }
   std::printf("quant forward: %zu frames through %s (%s path)%s%s%s%s\n", frames.count, o.model.c_str(),
@@ -83,9 +83,9 @@ void run_forward(const QuantOptions& o) {
 }
 
 void run_compare(const QuantOptions& o) {
-  const host::FloatPolicyHost flt = host::load_float_policy(host::resolve_policy_source(o.input));
-  const host::QuantPolicyHost q = host::QuantPolicyHost::read(o.model);
-  const host::Frames frames = host::read_frames(o.frames, flt.net.shape);
+  const deploy::FloatPolicyHost flt = deploy::load_float_policy(deploy::resolve_policy_source(o.input));
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::read(o.model);
+  const deploy::Frames frames = deploy::read_frames(o.frames, flt.net.shape);
   std::vector<int32_t> task;
   if (!o.tasks.empty()) {
     const host::NpyArray t = host::read_npy(o.tasks);
@@ -93,23 +93,23 @@ void run_compare(const QuantOptions& o) {
     const int32_t* tp = t.data<int32_t>(o.tasks);
     task.assign(tp, tp + t.size());
   }
-  const host::Int8FloatComparison c =
-      host::compare_int8_with_float(flt, q, o.model, frames, o.tasks.empty() ? nullptr : &task, o.tasks);
-  const host::Agreement& all = c.all;
+  const deploy::Int8FloatComparison c =
+      deploy::compare_int8_with_float(flt, q, o.model, frames, o.tasks.empty() ? nullptr : &task, o.tasks);
+  const deploy::Agreement& all = c.all;
   std::printf("quant compare: %zu frames, greedy agreement %.4f (%zu differ), |dQ| max %.4g mean %.4g (max |Q| %.4g)\n",
               all.frames, all.agreement(), all.frames - all.same_action, all.max_abs_q_error, all.mean_abs_q_error,
               all.q_range);
   std::printf("  float policy: action %u on %.1f%% of frames; %zu frames with a top-2 margin below 2 max |dQ|\n",
               c.difficulty.common_action, 100.0 * c.difficulty.common_share, c.difficulty.close_calls);
   for (int id = 0; id < 2; ++id) {
-    const host::Agreement& g = c.per_task[id];
+    const deploy::Agreement& g = c.per_task[id];
     if (g.frames == 0) continue;
     std::printf("  %-9s %zu frames, greedy agreement %.4f, |dQ| max %.4g mean %.4g\n", id == 0 ? "primary" : "secondary",
                 g.frames, g.agreement(), g.max_abs_q_error, g.mean_abs_q_error);
   }
   if (!o.json.empty()) {
     nlohmann::json j = {{"policy", flt.description}, {"model", o.model}, {"frames_file", o.frames}};
-    j.update(host::to_json(c));
+    j.update(deploy::to_json(c));
     host::write_text_atomic(o.json, j.dump(1) + "\n");
   }
 }
@@ -124,9 +124,9 @@ void print_eval_row(const char* label, const nlohmann::json& t) {
 void run_evaluate(const QuantOptions& o) {
   enable_flush_to_zero();
   host::ProgressLine progress(stderr);
-  const host::Int8RunEvaluation e = host::evaluate_int8_on_run(o.input, o.model, o.checkpoint, &progress);
+  const deploy::Int8RunEvaluation e = deploy::evaluate_int8_on_run(o.input, o.model, o.checkpoint, &progress);
   progress.finish();
-  const nlohmann::json j = host::to_json(e);
+  const nlohmann::json j = deploy::to_json(e);
   const std::string out =
       o.out.empty() ? (std::filesystem::path(o.model).parent_path() / "int8_evaluation.json").string() : o.out;
   host::write_text_atomic(out, j.dump(1) + "\n");

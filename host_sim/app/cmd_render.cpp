@@ -9,7 +9,7 @@
 
 #include "commands.h"
 #include "slowfeat/experiment/episode_player.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/png.h"
 #include "slowfeat/sim/config_sampler.h"
@@ -55,7 +55,7 @@ void run(const RenderOptions& o) {
   sim::Config config;
   if (!o.configs.empty()) {
     sim::Task file_task;
-    const std::vector<sim::Config> all = host::load_configs(o.configs, &file_task);
+    const std::vector<sim::Config> all = sim::load_configs(o.configs, &file_task);
     if (file_task != task) {
       throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) +
                        " configurations, --task is " + o.task);
@@ -80,7 +80,7 @@ void run(const RenderOptions& o) {
     if (t == 0 || t % o.every == 0 || t == steps) frames.push_back(ep.frames[t]);
   const sim::Frame& first = ep.frames.front();
   host::make_directories(o.out);
-  host::save_configs(o.out + "/config.json", task, {config});
+  sim::save_configs(o.out + "/config.json", task, {config});
   host::write_png_rgb(o.out + "/frame_first.png", first.data(), sim::kFrameSize, sim::kFrameSize);
   host::write_png_rgb(o.out + "/frame_first_x" + std::to_string(o.scale) + ".png",
                       host::upscale(first.data(), sim::kFrameSize, sim::kFrameSize, o.scale));

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/sim/env.h"
@@ -78,7 +78,7 @@ void run(const RolloutOptions& o) {
     throw UsageError(e.what());
   }
   sim::Task file_task;
-  const std::vector<sim::Config> configs = host::load_configs(o.configs, &file_task);
+  const std::vector<sim::Config> configs = sim::load_configs(o.configs, &file_task);
   if (file_task != task) {
     throw UsageError("--configs: " + o.configs + " holds " + sim::task_name(file_task) +
                      " configurations, --task is " + o.task);

@@ -11,7 +11,7 @@
 
 #include "bindings.h"
 #include "py_json.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/thread_pool.h"
 #include "slowfeat/sim/config_json.h"
 #include "slowfeat/sim/config_sampler.h"
@@ -44,7 +44,7 @@ std::vector<sim::Config> configs_argument(const py::handle& configs, sim::Task t
   if (py::isinstance<py::str>(configs) || py::isinstance(configs, os.attr("PathLike"))) {
     const std::string path = py::str(os.attr("fspath")(configs)).cast<std::string>();
     sim::Task file_task;
-    std::vector<sim::Config> out = host::load_configs(path, &file_task);
+    std::vector<sim::Config> out = sim::load_configs(path, &file_task);
     if (file_task != task)
       throw py::value_error(who + ": " + path + " holds " + sim::task_name(file_task) + " configurations, task is " +
                             sim::task_name(task));
@@ -427,7 +427,7 @@ environment's own buffers, overwritten by the next step.)")
         if (configs.is_none() || py::isinstance<py::str>(configs))
           throw py::type_error("save_configs: configs must be a sequence of configuration dicts");
         const std::string p = py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
-        host::save_configs(p, t, configs_argument(configs, t, "save_configs"));
+        sim::save_configs(p, t, configs_argument(configs, t, "save_configs"));
       },
       py::arg("path"), py::arg("task"), py::arg("configs"), "Writes a configuration file (atomically).");
   m.def(
@@ -435,7 +435,7 @@ environment's own buffers, overwritten by the next step.)")
       [](const py::object& path) {
         const std::string p = py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
         sim::Task t;
-        const std::vector<sim::Config> configs = host::load_configs(p, &t);
+        const std::vector<sim::Config> configs = sim::load_configs(p, &t);
         return py::make_tuple(sim::task_name(t), configs_to_python(configs));
       },
       py::arg("path"), "Reads a configuration file -> (task, configs).");

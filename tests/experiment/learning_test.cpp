@@ -12,7 +12,7 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/evaluator.h"
 #include "slowfeat/experiment/trainer.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/sim/config.h"
 
@@ -45,7 +45,7 @@ TEST(Trainer, LearnsAFewConfigurationsFarAboveTheRandomPolicy) {
   const TrainOutcome r = train(c, dir, {});
   ASSERT_TRUE(r.completed);
   sf::sim::Task task;
-  const std::vector<sf::sim::Config> configs = sf::host::load_configs(d + "/configs/train.json", &task);
+  const std::vector<sf::sim::Config> configs = sf::sim::load_configs(d + "/configs/train.json", &task);
   sf::host::CnnModel m = sf::host::read_cnn_model(d + "/" + RunDir::checkpoint_name(c.episodes));
   QNetworkPolicy learned(m.shape, m.params, 4);
   RandomPolicy random;

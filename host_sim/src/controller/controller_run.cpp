@@ -18,9 +18,9 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/seeds.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
-#include "slowfeat/host/frame_recorder.h"
+#include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/sim/config_sampler.h"
 
 namespace fs = std::filesystem;
@@ -79,7 +79,7 @@ class LocalStepper final : public ControllerStepper {
 // Greedy actions of a checkpoint (the firmware's path: int8 backbone, snapshot, head).
 class ControllerPolicy final : public BatchPolicy {
  public:
-  ControllerPolicy(std::shared_ptr<const host::QuantPolicyHost> backbone, const rl::SlowFeatureLearnerConfig& c,
+  ControllerPolicy(std::shared_ptr<const deploy::QuantPolicyHost> backbone, const rl::SlowFeatureLearnerConfig& c,
                    const std::string& checkpoint)
       : backbone_(std::move(backbone)), agent_(backbone_->policy(), c, 0) {
     const std::vector<uint8_t> bytes = host::read_file(checkpoint);
@@ -92,7 +92,7 @@ class ControllerPolicy final : public BatchPolicy {
   }
 
  private:
-  std::shared_ptr<const host::QuantPolicyHost> backbone_;
+  std::shared_ptr<const deploy::QuantPolicyHost> backbone_;
   HostControllerAgent agent_;
 };
 
@@ -116,23 +116,23 @@ ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::
   if (!blob.empty()) {
     t.source_model = t.backbone = fs::absolute(blob).string();
     t.source_crc = t.backbone_crc = content_id_of_file(blob);
-    out.policy = host::QuantPolicyHost::read(t.backbone);
+    out.policy = deploy::QuantPolicyHost::read(t.backbone);
   } else {
     // A run's best checkpoint, a float model file, or a state_dict .npy directory.
     t.source_model = fs::exists(src + "/0.weight.npy", ec) ? fs::absolute(src).string() : resolve_source_model(src);
     t.source_crc = crc_of(t.source_model);
-    host::PolicySource ps;
+    deploy::PolicySource ps;
     ps.weights = t.source_model;
     ps.how = "transfer.source";
-    const host::FloatPolicyHost f = host::load_float_policy(ps);
+    const deploy::FloatPolicyHost f = deploy::load_float_policy(ps);
     if (f.net.shape.extra)
       throw std::runtime_error("transfer.source '" + src + "': a network with " + std::to_string(f.net.shape.extra) +
                                " extra inputs cannot be a controller backbone (give a source trained without transfer)");
-    host::RecordOptions r;
+    deploy::RecordOptions r;
     r.frames_per_task = c.controller.calibration_frames;
     r.seed = c.controller.calibration_seed;
-    const host::Frames frames = host::record_frames(r).frames;
-    out.policy = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
+    const deploy::Frames frames = deploy::record_frames(r).frames;
+    out.policy = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
     out.unwritten = out.policy.blob();
     t.backbone = fs::absolute(backbone_out).string();
     t.backbone_crc = content_id(out.unwritten);
@@ -149,11 +149,11 @@ void write_backbone(const ControllerBackbone& b) {
   if (!b.unwritten.empty()) host::write_file_atomic(b.inputs.backbone, b.unwritten.data(), b.unwritten.size());
 }
 
-host::QuantPolicyHost load_backbone(const TransferInputs& t) {
+deploy::QuantPolicyHost load_backbone(const TransferInputs& t) {
   if (t.backbone.empty()) throw std::runtime_error("controller run: run.json names no int8 backbone");
   if (content_id_of_file(t.backbone) != t.backbone_crc)
     throw std::runtime_error("controller run: the int8 backbone " + t.backbone + " changed since the run started");
-  return host::QuantPolicyHost::read(t.backbone);
+  return deploy::QuantPolicyHost::read(t.backbone);
 }
 
 rl::SlowFeatureLearnerConfig controller_learner_config(const TrainConfig& c, uint32_t state_dim, const quant::ActQuant& q) {
@@ -281,7 +281,7 @@ TrainOutcome train_controller(const TrainConfig& config, RunDir& dir, const Trai
     return out;
   }
   dir.remove_temporaries();
-  const host::QuantPolicyHost backbone = load_backbone(inputs);
+  const deploy::QuantPolicyHost backbone = load_backbone(inputs);
   const quant::QuantPolicy& bp = backbone.policy();
   const rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
 
@@ -398,7 +398,7 @@ RunPolicies controller_run_policies(const RunDir& dir) {
   const nlohmann::json m = dir.read_manifest();
   const TrainConfig config = train_config_from_json(m.at("config"), dir.file("run.json"));
   const TransferInputs t = transfer_inputs_from_json(m.at("transfer_inputs"));
-  auto backbone = std::make_shared<const host::QuantPolicyHost>(load_backbone(t));
+  auto backbone = std::make_shared<const deploy::QuantPolicyHost>(load_backbone(t));
   const quant::QuantPolicy& bp = backbone->policy();
   rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
   lc.replay_capacity = lc.head.batch;  // acting only: the ring is never filled

@@ -342,7 +342,7 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   const ControllerBackbone resolved = resolve_controller_backbone(config, out + "/backbone.sfb");
   write_backbone(resolved);
   const TransferInputs& inputs = resolved.inputs;
-  const host::QuantPolicyHost& backbone = resolved.policy;
+  const deploy::QuantPolicyHost& backbone = resolved.policy;
   const quant::QuantPolicy& bp = backbone.policy();
   const rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
   const uint32_t backbone_crc = inputs.backbone_crc;  // content_id, as the export's kBlobId

@@ -11,7 +11,7 @@
 #include "slowfeat/core/crc32.h"
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/train_config.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/sim/config.h"
 
@@ -218,8 +218,8 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   if (manifest.value("stage", "") != "train")
     throw std::runtime_error(dir.path() + " is not a training run (stage '" + manifest.value("stage", "") + "')");
   sim::Task task_v, task_t;
-  const std::vector<sim::Config> validation = host::load_configs(dir.file("configs/validation.json"), &task_v);
-  const std::vector<sim::Config> test = host::load_configs(dir.file("configs/test.json"), &task_t);
+  const std::vector<sim::Config> validation = sim::load_configs(dir.file("configs/validation.json"), &task_v);
+  const std::vector<sim::Config> test = sim::load_configs(dir.file("configs/test.json"), &task_t);
   const std::vector<CheckpointFile> files = dir.checkpoints();
   if (files.empty())
     throw std::runtime_error(dir.path() + ": no model checkpoints yet (checkpoints/episode-*.sfb); train first");

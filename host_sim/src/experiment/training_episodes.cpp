@@ -1,7 +1,7 @@
 #include "slowfeat/experiment/training_episodes.h"
 
 #include "slowfeat/experiment/seeds.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 
 namespace sf {
@@ -22,9 +22,9 @@ sim::ConfigSets config_sets_of(const TrainConfig& c, const RunDir* dir) {
   if (!dir) return sets;
   host::make_directories(dir->file("configs"));
   if (!sets.train.empty() && !dir->exists("configs/train.json"))
-    host::save_configs(dir->file("configs/train.json"), task, sets.train);
-  if (!dir->exists("configs/validation.json")) host::save_configs(dir->file("configs/validation.json"), task, sets.validation);
-  if (!dir->exists("configs/test.json")) host::save_configs(dir->file("configs/test.json"), task, sets.test);
+    sim::save_configs(dir->file("configs/train.json"), task, sets.train);
+  if (!dir->exists("configs/validation.json")) sim::save_configs(dir->file("configs/validation.json"), task, sets.validation);
+  if (!dir->exists("configs/test.json")) sim::save_configs(dir->file("configs/test.json"), task, sets.test);
   return sets;
 }
 

@@ -24,7 +24,7 @@
 #include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/trainer.h"
 #include "slowfeat/experiment/transfer.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/rl/slow_feature_learner.h"
 #include "slowfeat/sim/env.h"
 
@@ -39,13 +39,13 @@ namespace experiment {
 // check everything before it creates a run directory.
 struct ControllerBackbone {
   TransferInputs inputs;            // mode, source and backbone files with CRCs, k
-  host::QuantPolicyHost policy;
+  deploy::QuantPolicyHost policy;
   std::vector<uint8_t> unwritten;   // the quantised blob for inputs.backbone ("" when given as int8)
 };
 ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::string& backbone_out);
 void write_backbone(const ControllerBackbone& b);
 // The backbone of resolved inputs, checked against its CRC.
-host::QuantPolicyHost load_backbone(const TransferInputs& t);
+deploy::QuantPolicyHost load_backbone(const TransferInputs& t);
 
 // The learner's settings for a backbone hidden layer of `state_dim` units quantised as `q`
 // (controller.*, the head's training constants from dqn.*, epsilon from dqn.epsilon_*;

@@ -58,7 +58,7 @@ std::string configs_to_json(Task task, const std::vector<Config>& configs);
 Config config_from_json(const std::string& text, const std::string& what);
 std::vector<Config> configs_from_json(const std::string& text, const std::string& what, Task* task);
 
-// File forms: slowfeat/host/config_files.h.
+// File forms: slowfeat/sim/config_files.h.
 
 }  // namespace sim
 }  // namespace sf

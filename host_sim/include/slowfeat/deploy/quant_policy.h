@@ -18,7 +18,7 @@
 #include "slowfeat/quant/quantize.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 // Where the float policy of a weights path or a run directory lives.
 struct PolicySource {
@@ -40,9 +40,9 @@ PolicySource resolve_policy_source(const std::string& run_dir_or_weights);
 
 // A float policy in memory.
 struct FloatPolicyHost {
-  CnnModel net;
+  host::CnnModel net;
   bool transfer = false;
-  CnnModel source;
+  host::CnnModel source;
   std::vector<uint8_t> projection_memory;
   features::Projection projection;  // views into projection_memory
   std::string description;
@@ -140,5 +140,5 @@ nlohmann::json to_json(const Int8FloatComparison& c);
 // features int8[features], little-endian), for bit-exact comparisons with the board.
 std::vector<uint8_t> raw_outputs(const PolicyOutputs& o);
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

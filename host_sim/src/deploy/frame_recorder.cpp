@@ -1,4 +1,4 @@
-#include "slowfeat/host/frame_recorder.h"
+#include "slowfeat/deploy/frame_recorder.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -10,7 +10,7 @@
 #include "slowfeat/sim/env.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 
 RecordedFrames record_frames(const RecordOptions& o) {
@@ -57,16 +57,16 @@ RecordedFrames record_frames(const RecordOptions& o) {
 
 void write_recorded_frames(const RecordedFrames& r, const std::string& dir) {
   const size_t n = r.frames.count;
-  make_directories(dir);
-  write_npy<uint8_t>(dir + "/frames.npy", {n, 64, 64, 3}, r.frames.data.data());
-  write_npy<int32_t>(dir + "/task.npy", {n}, r.task.data());
-  write_npy<int32_t>(dir + "/episode.npy", {n}, r.episode.data());
-  write_npy<int32_t>(dir + "/action.npy", {n}, r.action.data());
-  write_npy<double>(dir + "/reward.npy", {n}, r.reward.data());
-  write_npy(dir + "/terminated.npy", "|b1", {n}, r.terminated.data(), n);
-  write_npy(dir + "/truncated.npy", "|b1", {n}, r.truncated.data(), n);
-  write_npy<int32_t>(dir + "/lengths.npy", {r.lengths.size()}, r.lengths.data());
+  host::make_directories(dir);
+  host::write_npy<uint8_t>(dir + "/frames.npy", {n, 64, 64, 3}, r.frames.data.data());
+  host::write_npy<int32_t>(dir + "/task.npy", {n}, r.task.data());
+  host::write_npy<int32_t>(dir + "/episode.npy", {n}, r.episode.data());
+  host::write_npy<int32_t>(dir + "/action.npy", {n}, r.action.data());
+  host::write_npy<double>(dir + "/reward.npy", {n}, r.reward.data());
+  host::write_npy(dir + "/terminated.npy", "|b1", {n}, r.terminated.data(), n);
+  host::write_npy(dir + "/truncated.npy", "|b1", {n}, r.truncated.data(), n);
+  host::write_npy<int32_t>(dir + "/lengths.npy", {r.lengths.size()}, r.lengths.data());
 }
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/sim/task.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 struct RecordOptions {
   std::vector<sim::Task> tasks{sim::Task::kPrimary, sim::Task::kSecondary};
@@ -42,5 +42,5 @@ RecordedFrames record_frames(const RecordOptions& o);
 // DIR), the layout of `slowfeat quant record`.
 void write_recorded_frames(const RecordedFrames& r, const std::string& dir);
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

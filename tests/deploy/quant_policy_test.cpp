@@ -17,8 +17,8 @@
 #include "alloc_counter.h"
 #include "slowfeat/core/rng.h"
 #include "slowfeat/host/files.h"
-#include "slowfeat/host/frame_recorder.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/frame_recorder.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/quant/arena_plan.h"
 #include "slowfeat/quant/policy_runner.h"
@@ -114,22 +114,22 @@ TEST(ArenaPlan, SafeAndWithinBudgetsForEveryConfiguration) {
 }
 
 // Frames of the twin, recorded once for all tests (both tasks).
-const host::RecordedFrames& twin_frames() {
-  static const host::RecordedFrames f = [] {
-    host::RecordOptions o;
+const deploy::RecordedFrames& twin_frames() {
+  static const deploy::RecordedFrames f = [] {
+    deploy::RecordOptions o;
     o.frames_per_task = 600;
     o.seed = 3;
-    return host::record_frames(o);
+    return deploy::record_frames(o);
   }();
   return f;
 }
 
-host::FloatPolicyHost golden_compact() {
-  return host::load_float_policy(host::resolve_policy_source(data_dir() + "/cnn/compact/weights"));
+deploy::FloatPolicyHost golden_compact() {
+  return deploy::load_float_policy(deploy::resolve_policy_source(data_dir() + "/cnn/compact/weights"));
 }
 
-host::FloatPolicyHost init_policy(const nn::CnnShape& s, uint64_t seed) {
-  host::FloatPolicyHost f;
+deploy::FloatPolicyHost init_policy(const nn::CnnShape& s, uint64_t seed) {
+  deploy::FloatPolicyHost f;
   f.net.shape = s;
   f.net.params.assign(s.param_floats(), 0.0f);
   Pcg32 rng(seed);
@@ -139,16 +139,16 @@ host::FloatPolicyHost init_policy(const nn::CnnShape& s, uint64_t seed) {
 }
 
 TEST(PolicyRunner, AllHostPathsAndPlansAgreeBitForBit) {
-  const host::FloatPolicyHost f = golden_compact();
-  const host::Frames& frames = twin_frames().frames;
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
-  host::Frames few;
+  const deploy::FloatPolicyHost f = golden_compact();
+  const deploy::Frames& frames = twin_frames().frames;
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
+  deploy::Frames few;
   few.frame_bytes = frames.frame_bytes;
   few.count = 40;
   few.data.assign(frames.data.begin(), frames.data.begin() + 40 * frames.frame_bytes);
-  const host::PolicyOutputs ref = host::int8_forward(q.policy(), few, nullptr, KernelPath::kPortable);
+  const deploy::PolicyOutputs ref = deploy::int8_forward(q.policy(), few, nullptr, KernelPath::kPortable);
   if (kernel_path_available(KernelPath::kAvx512Vnni)) {
-    const host::PolicyOutputs v = host::int8_forward(q.policy(), few, nullptr, KernelPath::kAvx512Vnni);
+    const deploy::PolicyOutputs v = deploy::int8_forward(q.policy(), few, nullptr, KernelPath::kAvx512Vnni);
     EXPECT_EQ(v.q_acc, ref.q_acc);
     EXPECT_EQ(v.hidden8, ref.hidden8);
   }
@@ -169,8 +169,8 @@ TEST(PolicyRunner, AllHostPathsAndPlansAgreeBitForBit) {
 }
 
 TEST(PolicyRunner, RunMakesNoHeapAllocation) {
-  const host::FloatPolicyHost f = golden_compact();
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, twin_frames().frames, {}));
+  const deploy::FloatPolicyHost f = golden_compact();
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, twin_frames().frames, {}));
   PolicyRunner r;
   std::vector<uint64_t> mem(PolicyRunner::arena_bytes(q.policy(), best_kernel_path()) / 8 + 1);
   ASSERT_TRUE(r.init(q.policy(), Span<uint8_t>(reinterpret_cast<uint8_t*>(mem.data()), mem.size() * 8)).is_ok());
@@ -183,8 +183,8 @@ TEST(PolicyRunner, RunMakesNoHeapAllocation) {
 }
 
 TEST(PolicyRunner, RejectsBadArguments) {
-  const host::FloatPolicyHost f = golden_compact();
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, twin_frames().frames, {}));
+  const deploy::FloatPolicyHost f = golden_compact();
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, twin_frames().frames, {}));
   PolicyRunner r;
   EXPECT_EQ(r.run(twin_frames().frames.frame(0)).code(), StatusCode::kInvalidArgument);  // before init
   std::vector<uint64_t> mem(PolicyRunner::arena_bytes(q.policy(), KernelPath::kPortable) / 8 + 1);
@@ -204,10 +204,10 @@ TEST(PolicyRunner, RejectsBadArguments) {
   EXPECT_FALSE(r.init(broken, Span<uint8_t>(base, mem.size() * 8)).is_ok());
 }
 
-void expect_close_to_float(const host::FloatPolicyHost& f, const host::Frames& frames, double min_agreement,
+void expect_close_to_float(const deploy::FloatPolicyHost& f, const deploy::Frames& frames, double min_agreement,
                            const char* what) {
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
-  const host::Agreement a = host::compare(host::int8_forward(q.policy(), frames), host::float_forward(f, frames));
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
+  const deploy::Agreement a = deploy::compare(deploy::int8_forward(q.policy(), frames), deploy::float_forward(f, frames));
   std::printf("%s: %zu frames, greedy agreement %.4f, max |dQ| %.3g (mean %.3g) of max |Q| %.3g\n", what, a.frames,
               a.agreement(), a.max_abs_q_error, a.mean_abs_q_error, a.q_range);
   EXPECT_GE(a.agreement(), min_agreement) << what;
@@ -222,7 +222,7 @@ TEST(Int8VsFloat, CompactGoldenAndPaperOnTwinFrames) {
 TEST(Int8VsFloat, TransferPathWithSfaProjection) {
   // Source: the golden compact net; projection: PCA-like random orthogonal-ish rows with a mean;
   // target: a fresh compact net with k = 8 extra inputs.
-  host::FloatPolicyHost f = init_policy(nn::with_extra(kCompactCnn, 8), 9);
+  deploy::FloatPolicyHost f = init_policy(nn::with_extra(kCompactCnn, 8), 9);
   f.transfer = true;
   f.source = golden_compact().net;
   f.projection_memory.resize(features::Projection::arena_bytes(64, 8));
@@ -232,12 +232,12 @@ TEST(Int8VsFloat, TransferPathWithSfaProjection) {
   for (float& v : f.projection.mean) v = 0.02f * rng.uniform();
   for (float& v : f.projection.matrix) v = rng.normal() * 3.0f;  // whitening-sized weights
   for (double& v : f.projection.values) v = 1.0;
-  const host::Frames& frames = twin_frames().frames;
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
+  const deploy::Frames& frames = twin_frames().frames;
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
   ASSERT_TRUE(q.policy().transfer);
-  const host::PolicyOutputs i8 = host::int8_forward(q.policy(), frames);
-  const host::PolicyOutputs fl = host::float_forward(f, frames);
-  const host::Agreement g = host::compare(i8, fl);
+  const deploy::PolicyOutputs i8 = deploy::int8_forward(q.policy(), frames);
+  const deploy::PolicyOutputs fl = deploy::float_forward(f, frames);
+  const deploy::Agreement g = deploy::compare(i8, fl);
   std::printf("transfer compact k=8: greedy agreement %.4f, max |dQ| %.3g of %.3g\n", g.agreement(), g.max_abs_q_error,
               g.q_range);
   EXPECT_GE(g.agreement(), 0.9);
@@ -267,7 +267,7 @@ TEST(Int8VsFloat, TransferPathWithSfaProjection) {
 // A one-conv-channel network whose channel 1 of conv1 is all zeros with a bias, and inputs
 // that saturate: checks quantisation corner cases through the real quantiser and runner.
 TEST(Quantize, CornerCases) {
-  host::FloatPolicyHost f = init_policy(kCompactCnn, 21);
+  deploy::FloatPolicyHost f = init_policy(kCompactCnn, 21);
   const nn::CnnShape& s = f.net.shape;
   float* w1 = f.net.params.data() + s.tensor_offset(0);
   for (uint32_t k = 0; k < 27; ++k) w1[1 * 27 + k] = 0.0f;  // all-zero channel
@@ -279,7 +279,7 @@ TEST(Quantize, CornerCases) {
   f.net.params[s.tensor_offset(3) + 4] = 0.5f;
   float* fc = f.net.params.data() + s.tensor_offset(6);
   for (uint32_t k = 0; k < s.flat(); ++k) fc[5 * s.flat() + k] *= 300.0f;  // a huge one
-  host::Frames frames;
+  deploy::Frames frames;
   frames.frame_bytes = s.frame_bytes();
   frames.count = 4;
   frames.data.resize(4 * frames.frame_bytes);
@@ -287,7 +287,7 @@ TEST(Quantize, CornerCases) {
   std::fill(frames.data.begin() + frames.frame_bytes, frames.data.begin() + 2 * frames.frame_bytes, 0);  // black
   Pcg32 rng(2);
   for (size_t i = 2 * frames.frame_bytes; i < frames.data.size(); ++i) frames.data[i] = static_cast<uint8_t>(rng.next_u32());
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, frames, {}));
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
   const QuantLayer& c1 = q.policy().net.conv[0];
   // The zero channel: weights all 0, its bias represented (scale chosen for it), output exact.
   const float s_b = c1.input.scale * c1.weight_scale[1];
@@ -307,7 +307,7 @@ TEST(Quantize, CornerCases) {
   // Zero points: after ReLU at the bottom end; an all-negative range puts it at the top.
   EXPECT_EQ(c1.output.zero_point, -128);
   EXPECT_EQ(choose_act_quant(-3.0f, -1.0f).zero_point, 127);
-  const host::Agreement a = host::compare(host::int8_forward(q.policy(), frames), host::float_forward(f, frames));
+  const deploy::Agreement a = deploy::compare(deploy::int8_forward(q.policy(), frames), deploy::float_forward(f, frames));
   EXPECT_LT(a.max_abs_q_error, 0.1 * a.q_range + 1e-3);
   // The white frame: input q = 127 everywhere, the black one -128 (pixel 0 = real 0 = zp).
   EXPECT_EQ(quantize_value(1.0f, kFrameQuant), 127);
@@ -330,16 +330,16 @@ TEST(Quantize, PercentileClipsOutliers) {
 }
 
 TEST(QuantBlob, RoundTripAndRejectsDamage) {
-  const host::FloatPolicyHost f = golden_compact();
-  const host::QuantPolicyHost q = host::QuantPolicyHost::quantize(f, host::calibrate(f, twin_frames().frames, {}));
+  const deploy::FloatPolicyHost f = golden_compact();
+  const deploy::QuantPolicyHost q = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, twin_frames().frames, {}));
   const std::string path = ::testing::TempDir() + "/quant_blob_test.sfb";
   q.write(path);
-  const host::QuantPolicyHost back = host::QuantPolicyHost::read(path);
-  host::Frames few;
+  const deploy::QuantPolicyHost back = deploy::QuantPolicyHost::read(path);
+  deploy::Frames few;
   few.frame_bytes = twin_frames().frames.frame_bytes;
   few.count = 10;
   few.data.assign(twin_frames().frames.data.begin(), twin_frames().frames.data.begin() + 10 * few.frame_bytes);
-  EXPECT_EQ(host::int8_forward(back.policy(), few).q_acc, host::int8_forward(q.policy(), few).q_acc);
+  EXPECT_EQ(deploy::int8_forward(back.policy(), few).q_acc, deploy::int8_forward(q.policy(), few).q_acc);
   std::vector<uint8_t> bytes = q.blob();
   bytes[bytes.size() / 2] ^= 1;
   EXPECT_EQ(load_policy(Span<const uint8_t>(bytes.data(), bytes.size())).status().code(), StatusCode::kCorrupt);
@@ -364,27 +364,27 @@ TEST(ResolvePolicySource, RunDirectoryLayout) {
   write_text(run + "/checkpoints/episode-000250.sfb", "x");
   write_text(run + "/checkpoints/episode-001000.sfb", "x");
   write_text(run + "/checkpoints/episode-000500.sfb", "x");
-  EXPECT_THROW(host::resolve_policy_source(run), std::runtime_error);  // no run.json: not a run
+  EXPECT_THROW(deploy::resolve_policy_source(run), std::runtime_error);  // no run.json: not a run
   write_text(run + "/run.json", manifest + "}");
-  EXPECT_EQ(host::resolve_policy_source(run).weights, run + "/checkpoints/episode-001000.sfb");
+  EXPECT_EQ(deploy::resolve_policy_source(run).weights, run + "/checkpoints/episode-001000.sfb");
   write_text(run + "/evaluation.json", "{\"best_checkpoint\": \"checkpoints/episode-000500.sfb\"}");
-  host::PolicySource s = host::resolve_policy_source(run);
+  deploy::PolicySource s = deploy::resolve_policy_source(run);
   EXPECT_EQ(s.weights, run + "/checkpoints/episode-000500.sfb");
   EXPECT_FALSE(s.transfer);
   write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"sfa\", \"source_model\": "
                                            "\"/abs/source.sfb\", \"projection\": \"p/proj.sfb\"}}");
-  s = host::resolve_policy_source(run);
+  s = deploy::resolve_policy_source(run);
   EXPECT_TRUE(s.transfer);
   EXPECT_EQ(s.source_model, "/abs/source.sfb");
   EXPECT_EQ(s.projection, run + "/p/proj.sfb");
   write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"none\"}}");
-  EXPECT_FALSE(host::resolve_policy_source(run).transfer);
+  EXPECT_FALSE(deploy::resolve_policy_source(run).transfer);
   write_text(run + "/run.json", manifest + ", \"transfer_inputs\": {\"mode\": \"sfa\", \"source_model\": \"s.sfb\"}}");
-  EXPECT_THROW(host::resolve_policy_source(run), std::runtime_error);
-  EXPECT_THROW(host::resolve_policy_source(run + "/missing"), std::runtime_error);
+  EXPECT_THROW(deploy::resolve_policy_source(run), std::runtime_error);
+  EXPECT_THROW(deploy::resolve_policy_source(run + "/missing"), std::runtime_error);
   const std::string empty = ::testing::TempDir() + "/resolve_empty";
   host::make_directories(empty);
-  EXPECT_THROW(host::resolve_policy_source(empty), std::runtime_error);
+  EXPECT_THROW(deploy::resolve_policy_source(empty), std::runtime_error);
 }
 
 }  // namespace

@@ -8,11 +8,11 @@
 #include "slowfeat/sim/config.h"
 
 namespace sf {
-namespace host {
+namespace sim {
 
-void save_configs(const std::string& path, sim::Task task, const std::vector<sim::Config>& configs);
+void save_configs(const std::string& path, Task task, const std::vector<Config>& configs);
 // Parses and validates; `task` (optional) receives the file's task.
-std::vector<sim::Config> load_configs(const std::string& path, sim::Task* task);
+std::vector<Config> load_configs(const std::string& path, Task* task);
 
-}  // namespace host
+}  // namespace sim
 }  // namespace sf

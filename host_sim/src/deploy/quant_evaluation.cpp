@@ -1,14 +1,14 @@
-#include "slowfeat/host/quant_evaluation.h"
+#include "slowfeat/deploy/quant_evaluation.h"
 
 #include <cstdio>
 #include <stdexcept>
 
 #include "slowfeat/experiment/run_dir.h"
-#include "slowfeat/host/config_files.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 namespace {
 
 bool same_shape(const nn::CnnShape& a, const nn::CnnShape& b) {
@@ -100,7 +100,7 @@ Int8RunEvaluation evaluate_int8_on_run(const std::string& run_dir, const std::st
   check_quantisation_of(q.policy(), model_path, flt);
 
   sim::Task task;
-  const std::vector<sim::Config> test = host::load_configs(dir.file("configs/test.json"), &task);
+  const std::vector<sim::Config> test = sim::load_configs(dir.file("configs/test.json"), &task);
   Int8BatchPolicy policy(q.policy());
   out.int8 = experiment::evaluate_policy(policy, {}, test, out.settings, progress, "int8 " + out.checkpoint);
   out.int8.episode = out.episode;
@@ -128,5 +128,5 @@ nlohmann::json to_json(const Int8RunEvaluation& e) {
           {"int8_minus_float", diff}};
 }
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -1,4 +1,4 @@
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_policy.h"
 
 #include <sys/stat.h>
 
@@ -20,7 +20,7 @@
 #include "slowfeat/quant/policy_runner.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 namespace {
 
@@ -49,9 +49,9 @@ void check(const Status& s, const std::string& what) {
   if (!s.is_ok()) throw std::runtime_error(what + ": " + s.message());
 }
 
-CnnModel load_weights(const std::string& path) {
-  if (is_dir(path)) return import_cnn_npy(path);
-  return read_cnn_model(path);
+host::CnnModel load_weights(const std::string& path) {
+  if (is_dir(path)) return host::import_cnn_npy(path);
+  return host::read_cnn_model(path);
 }
 
 }  // namespace
@@ -136,7 +136,7 @@ FloatPolicyHost load_float_policy(const PolicySource& s) {
   std::vector<uint8_t> bytes;
   Result<BlobReader> reader = Status(StatusCode::kNotFound, "");
   if (!s.projection.empty()) {
-    bytes = read_file(s.projection);
+    bytes = host::read_file(s.projection);
     reader = BlobReader::open(Span<const uint8_t>(bytes.data(), bytes.size()), features::kProjectionBlobKind);
     check(reader.status(), s.projection);
     check(features::peek_projection(reader.value(), &pd, &pk, &method), s.projection);
@@ -166,7 +166,7 @@ FloatPolicyHost load_float_policy(const PolicySource& s) {
 }
 
 Frames read_frames(const std::string& path, const nn::CnnShape& s) {
-  NpyArray a = read_npy(path);
+  host::NpyArray a = host::read_npy(path);
   if (!a.holds<uint8_t>()) throw std::runtime_error("'" + path + "': expected uint8 frames, found " + a.descr);
   if (a.shape.size() != 4 || a.shape[1] != s.in_size || a.shape[2] != s.in_size || a.shape[3] != s.in_channels)
     throw std::runtime_error("'" + path + "': expected N x " + std::to_string(s.in_size) + " x " + std::to_string(s.in_size) +
@@ -281,7 +281,7 @@ QuantPolicyHost QuantPolicyHost::quantize(const FloatPolicyHost& f, const quant:
 
 QuantPolicyHost QuantPolicyHost::read(const std::string& path) {
   QuantPolicyHost q;
-  const std::vector<uint8_t> bytes = read_file(path);
+  const std::vector<uint8_t> bytes = host::read_file(path);
   // 16-byte aligned storage: the views are read in place by the kernels.
   q.memory_ = std::make_shared<std::vector<uint8_t>>(bytes.size() + 16);
   uint8_t* base = q.memory_->data();
@@ -303,7 +303,7 @@ std::vector<uint8_t> QuantPolicyHost::blob() const {
 
 void QuantPolicyHost::write(const std::string& path) const {
   const std::vector<uint8_t> b = blob();
-  write_file_atomic(path, b.data(), b.size());
+  host::write_file_atomic(path, b.data(), b.size());
 }
 
 PolicyOutputs int8_forward(const quant::QuantPolicy& p, const Frames& frames, const float* extra, quant::KernelPath path) {
@@ -455,5 +455,5 @@ std::vector<uint8_t> raw_outputs(const PolicyOutputs& o) {
   return out;
 }
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

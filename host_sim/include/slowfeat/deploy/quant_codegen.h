@@ -10,7 +10,7 @@
 #include "slowfeat/quant/model.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 struct CodegenOptions {
   std::string name = "policy_model";  // file names <name>.h / <name>.cpp
@@ -21,5 +21,5 @@ struct CodegenOptions {
 // Writes DIR/<name>.h and DIR/<name>.cpp (atomically, DIR created).
 void write_policy_cpp(const std::string& dir, const quant::QuantPolicy& p, const CodegenOptions& o);
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -12,10 +12,10 @@
 #include <cstdint>
 #include <string>
 
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_policy.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 struct ExportSettings {
   std::string input;            // RUN_DIR, a model/checkpoint file or a state_dict .npy directory
@@ -37,5 +37,5 @@ struct ExportOutcome {
 // naming the file otherwise.
 ExportOutcome export_int8(const ExportSettings& settings, const std::string& out_dir);
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -1,4 +1,4 @@
-#include "slowfeat/host/quant_export.h"
+#include "slowfeat/deploy/quant_export.h"
 
 #include <stdexcept>
 
@@ -6,12 +6,12 @@
 
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/host/files.h"
-#include "slowfeat/host/frame_recorder.h"
-#include "slowfeat/host/quant_codegen.h"
+#include "slowfeat/deploy/frame_recorder.h"
+#include "slowfeat/deploy/quant_codegen.h"
 #include "slowfeat/quant/policy_runner.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 namespace {
 
 nlohmann::json act_json(const quant::ActQuant& q) { return {{"scale", q.scale}, {"zero_point", q.zero_point}}; }
@@ -96,13 +96,13 @@ ExportOutcome export_int8(const ExportSettings& o, const std::string& out_dir) {
     out.check_same_job("export", config, out.read_manifest()["config"]);
   else
     out.write_manifest("export", config);
-  write_file_atomic(out.file("policy.sfb"), blob.data(), blob.size());
+  host::write_file_atomic(out.file("policy.sfb"), blob.data(), blob.size());
   CodegenOptions cg;
   cg.name = o.name;
   cg.ns = o.ns;
   cg.provenance = "from " + flt.description + "; calibration " + o.method + " on " + frames_from;
   write_policy_cpp(out_dir, p, cg);
-  write_text_atomic(out.file("export.json"), j.dump(1) + "\n");
+  host::write_text_atomic(out.file("export.json"), j.dump(1) + "\n");
   ExportOutcome r;
   r.description = flt.description;
   r.weight_bytes = p.weight_bytes();
@@ -114,5 +114,5 @@ ExportOutcome export_int8(const ExportSettings& o, const std::string& out_dir) {
   return r;
 }
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

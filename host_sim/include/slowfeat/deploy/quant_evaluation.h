@@ -14,11 +14,11 @@
 
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/protocol.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/quant/policy_runner.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 // Greedy actions of the int8 policy, one frame at a time through the batch-1 runner (the
 // controller's code path). `p` must outlive the adapter. Networks with external features
@@ -58,5 +58,5 @@ Int8RunEvaluation evaluate_int8_on_run(const std::string& run_dir, const std::st
 // {"run", "model", "checkpoint", "protocol", "float": {test}, "int8": {test}, "difference": ...}
 nlohmann::json to_json(const Int8RunEvaluation& e);
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -1,4 +1,4 @@
-#include "slowfeat/host/quant_codegen.h"
+#include "slowfeat/deploy/quant_codegen.h"
 
 #include "slowfeat/experiment/transfer.h"
 
@@ -12,7 +12,7 @@
 #include "slowfeat/host/files.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 
 namespace {
 
@@ -166,10 +166,10 @@ void write_policy_cpp(const std::string& dir, const quant::QuantPolicy& p, const
   e.src += "extern const sf::quant::QuantPolicy kPolicy = {\n  " + net + ",\n  " + (p.transfer ? "true" : "false") +
            ",\n  " + source + ",\n  " + projection + ",\n  " + std::to_string(p.projection_method) + "u};\n\n}  // namespace " +
            o.ns + "\n";
-  make_directories(dir);
-  write_text_atomic(dir + "/" + o.name + ".h", h);
-  write_text_atomic(dir + "/" + o.name + ".cpp", e.src);
+  host::make_directories(dir);
+  host::write_text_atomic(dir + "/" + o.name + ".h", h);
+  host::write_text_atomic(dir + "/" + o.name + ".cpp", e.src);
 }
 
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf

@@ -12,14 +12,14 @@
 #include "slowfeat/core/rng.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/protocol.h"
-#include "slowfeat/host/frame_recorder.h"
-#include "slowfeat/host/quant_evaluation.h"
-#include "slowfeat/host/quant_policy.h"
+#include "slowfeat/deploy/frame_recorder.h"
+#include "slowfeat/deploy/quant_evaluation.h"
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/nn/cnn_shape.h"
 #include "slowfeat/sim/config_sampler.h"
 
 namespace sf {
-namespace host {
+namespace deploy {
 namespace {
 
 std::string data_dir() { return std::string(SLOWFEAT_SOURCE_DIR) + "/tests/data"; }
@@ -79,7 +79,7 @@ class DisagreementCounter final : public experiment::BatchPolicy {
   std::vector<uint32_t> other_;
 };
 
-// The int8 policy through the batched host API (host::int8_forward), an independent route to
+// The int8 policy through the batched host API (deploy::int8_forward), an independent route to
 // the same greedy actions.
 class Int8ForwardPolicy final : public experiment::BatchPolicy {
  public:
@@ -173,5 +173,5 @@ TEST(Int8BatchPolicy, RefusesAModelOfAnotherNetwork) {
 }
 
 }  // namespace
-}  // namespace host
+}  // namespace deploy
 }  // namespace sf
