@@ -13,4 +13,4 @@ target_link_libraries(features_bench PRIVATE firmware_core host_io benchmark::be
 
 # The int8 policy, batch 1, per kernel path (tools/bench/compare_torch_int8.py).
 add_executable(quant_bench quant_bench.cpp)
-target_link_libraries(quant_bench PRIVATE firmware_core host_quant benchmark::benchmark slowfeat_warnings)
+target_link_libraries(quant_bench PRIVATE firmware_core host_deploy benchmark::benchmark slowfeat_warnings)

@@ -107,17 +107,17 @@ target_sources(slowfeat PRIVATE app/cmd_train.cpp app/cmd_evaluate.cpp app/cmd_c
 
 # The int8 policy on the host: run-directory resolution, calibration, quantisation, model files,
 # the C++ export, batched int8/float forwards, recorded frames (slowfeat export / quant).
-add_library(host_quant STATIC
+add_library(host_deploy STATIC
   src/deploy/frame_recorder.cpp
   src/deploy/quant_codegen.cpp
   src/deploy/quant_export.cpp
   src/deploy/quant_evaluation.cpp
   src/deploy/quant_policy.cpp
 )
-target_include_directories(host_quant PUBLIC include)
-target_link_libraries(host_quant PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_include_directories(host_deploy PUBLIC include)
+target_link_libraries(host_deploy PUBLIC host_net host_sim host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
 target_sources(slowfeat PRIVATE app/cmd_export.cpp app/cmd_quant.cpp)
-target_link_libraries(slowfeat PRIVATE host_quant)
+target_link_libraries(slowfeat PRIVATE host_deploy)
 
 # Transfer mode `controller` (the board's learner on the host) and the hardware-in-the-loop run
 # (the twin on the host driving the controller image under QEMU): docs/controller.md.
@@ -126,6 +126,6 @@ add_library(host_controller STATIC
   src/controller/hil.cpp
 )
 target_include_directories(host_controller PUBLIC include)
-target_link_libraries(host_controller PUBLIC host_quant host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
+target_link_libraries(host_controller PUBLIC host_deploy host_experiment nlohmann_json::nlohmann_json PRIVATE slowfeat_warnings)
 target_link_libraries(slowfeat PRIVATE host_controller)
 target_sources(slowfeat PRIVATE app/cmd_hil.cpp)

@@ -238,5 +238,5 @@ add_subdirectory(fuzz)
 # its comparison with the float policy (tests/deploy).
 slowfeat_test(quant_test
   SOURCES quant/kernels_test.cpp deploy/quant_policy_test.cpp deploy/quant_evaluation_test.cpp
-  LIBS firmware_core host_quant slowfeat_alloc_counter)
+  LIBS firmware_core host_deploy slowfeat_alloc_counter)
 target_include_directories(quant_test PRIVATE quant)
