@@ -29,6 +29,7 @@ cp "$run"/evaluation/*.json "$run"/evaluation/results.csv "$run"/evaluation/lear
 cp "$run/$best" "$tmp/$best"
 "$bin" export "$tmp" --quantize int8 --out "$tmp/int8" >/dev/null
 rm -f "$tmp/int8/policy_model.cpp" "$tmp/int8/policy_model.h"  # 9 MB of C++: regenerate with slowfeat export
+rm -f "$tmp/int8/.lock"  # the export directory's lock, nothing to ship
 # One blocked and one free test configuration (the first of each), played by the model.
 read -r blocked free < <(/usr/bin/python3 - "$tmp/configs/test.json" <<'PY'
 import json, sys
