@@ -52,5 +52,5 @@ for kind in blocked free; do
 done
 mv "$tmp" "$out"
 trap - EXIT
-sed -i "s#$tmp#$out#g" "$out"/episodes/*.txt
+sed -i "s#$tmp#$out#g" "$out"/episodes/*.txt "$out"/int8/*.json  # the temporary name in what they record
 echo "ship_source.sh: $run ($best) -> $out"
