@@ -151,14 +151,35 @@ nlohmann::json to_json(const TrainConfig& config) {
   return settings_of(c).to_json();
 }
 
+namespace {
+
+// dqn.* settings added after runs had been written, with the value their runs used: a run.json
+// holds every setting (to_json), so a key it lacks predates the setting. One table for both
+// readers: train_config_from_json fills the absent key with it, identity_of treats absent and
+// this value as one job.
+struct AddedLater {
+  const char* key;
+  nlohmann::json before;
+};
+const AddedLater kDqnAddedLater[] = {
+    {"precision", "fp32"},      // fp32 runs
+    {"target_tau", 0.0},        // hard target copies
+    {"reward_scale", 1.0},      // unscaled rewards
+    {"advantage_alpha", 0.0},   // plain targets (today's default is 0.9)
+};
+
+}  // namespace
+
 TrainConfig train_config_from_json(const nlohmann::json& value, const std::string& what) {
   TrainConfig c;
-  settings_of(c).apply(value, what);
-  // A run.json holds every setting (to_json), so an absent one predates it: runs written before
-  // dqn.advantage_alpha existed trained with plain targets, not with today's default.
-  if (value.is_object() && value.contains("dqn") && value["dqn"].is_object() &&
-      !value["dqn"].contains("advantage_alpha"))
-    c.dqn.advantage_alpha = 0.0f;
+  Settings s = settings_of(c);
+  s.apply(value, what);
+  if (value.is_object() && value.contains("dqn") && value["dqn"].is_object()) {
+    nlohmann::json before = nlohmann::json::object();
+    for (const AddedLater& a : kDqnAddedLater)
+      if (!value["dqn"].contains(a.key)) before["dqn"][a.key] = a.before;
+    if (!before.empty()) s.apply(before, what);  // (flatten_json takes {} for a value)
+  }
   validate(c, what);
   return c;
 }
@@ -170,15 +191,10 @@ nlohmann::json identity_of(const nlohmann::json& resolved) {
   // they existed have none).
   if (!(id.contains("transfer") && id["transfer"].is_object() && id["transfer"].value("mode", "") == "controller"))
     id.erase("controller");
-  // Runs written before dqn.precision existed are fp32 runs: absent and "fp32" are one job.
-  // Likewise runs written before dqn.target_tau / dqn.reward_scale / dqn.advantage_alpha existed
-  // used hard copies, unscaled rewards and plain targets.
   if (id.contains("dqn") && id["dqn"].is_object()) {
     nlohmann::json& d = id["dqn"];
-    if (d.value("precision", "fp32") == "fp32") d.erase("precision");
-    if (d.value("target_tau", 0.0) == 0.0) d.erase("target_tau");
-    if (d.value("reward_scale", 1.0) == 1.0) d.erase("reward_scale");
-    if (d.value("advantage_alpha", 0.0) == 0.0) d.erase("advantage_alpha");
+    for (const AddedLater& a : kDqnAddedLater)
+      if (d.contains(a.key) && d[a.key] == a.before) d.erase(a.key);
   }
   return id;
 }
