@@ -19,12 +19,12 @@
 
 #include "commands.h"
 #include "slowfeat/core/fpu.h"
-#include "slowfeat/host/files.h"
 #include "slowfeat/deploy/frame_recorder.h"
-#include "slowfeat/host/npy.h"
-#include "slowfeat/host/progress.h"
 #include "slowfeat/deploy/quant_evaluation.h"
 #include "slowfeat/deploy/quant_policy.h"
+#include "slowfeat/host/files.h"
+#include "slowfeat/host/npy.h"
+#include "slowfeat/host/progress.h"
 
 namespace sf {
 namespace app {

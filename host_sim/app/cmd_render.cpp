@@ -9,9 +9,9 @@
 
 #include "commands.h"
 #include "slowfeat/experiment/episode_player.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/png.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/episode_writer.h"
 

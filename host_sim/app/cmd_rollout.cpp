@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "commands.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/env.h"
 
 namespace sf {

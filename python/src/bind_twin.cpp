@@ -11,8 +11,8 @@
 
 #include "bindings.h"
 #include "py_json.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/thread_pool.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config_json.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/env.h"

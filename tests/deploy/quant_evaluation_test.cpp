@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "slowfeat/core/rng.h"
-#include "slowfeat/experiment/policy.h"
-#include "slowfeat/experiment/protocol.h"
 #include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/deploy/quant_evaluation.h"
 #include "slowfeat/deploy/quant_policy.h"
+#include "slowfeat/experiment/policy.h"
+#include "slowfeat/experiment/protocol.h"
 #include "slowfeat/nn/cnn_shape.h"
 #include "slowfeat/sim/config_sampler.h"
 

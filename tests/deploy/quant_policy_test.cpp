@@ -16,9 +16,9 @@
 
 #include "alloc_counter.h"
 #include "slowfeat/core/rng.h"
-#include "slowfeat/host/files.h"
 #include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/deploy/quant_policy.h"
+#include "slowfeat/host/files.h"
 #include "slowfeat/nn/cnn.h"
 #include "slowfeat/quant/arena_plan.h"
 #include "slowfeat/quant/policy_runner.h"

@@ -12,9 +12,9 @@
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/experiment/evaluator.h"
 #include "slowfeat/experiment/trainer.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/sim/config.h"
+#include "slowfeat/sim/config_files.h"
 
 using namespace sf::experiment;
 

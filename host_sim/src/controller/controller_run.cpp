@@ -16,11 +16,11 @@
 #include "slowfeat/core/blob.h"
 #include "slowfeat/core/crc32.h"
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/seeds.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
-#include "slowfeat/deploy/frame_recorder.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config_sampler.h"
 
 namespace fs = std::filesystem;

@@ -4,8 +4,8 @@
 #include <stdexcept>
 
 #include "slowfeat/experiment/run_dir.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config.h"
+#include "slowfeat/sim/config_files.h"
 
 namespace sf {
 namespace deploy {

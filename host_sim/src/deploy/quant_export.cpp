@@ -4,10 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "slowfeat/experiment/run_dir.h"
-#include "slowfeat/host/files.h"
 #include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/deploy/quant_codegen.h"
+#include "slowfeat/experiment/run_dir.h"
+#include "slowfeat/host/files.h"
 #include "slowfeat/quant/policy_runner.h"
 
 namespace sf {

@@ -11,9 +11,9 @@
 #include "slowfeat/core/crc32.h"
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/train_config.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/sim/config.h"
+#include "slowfeat/sim/config_files.h"
 
 namespace sf {
 namespace experiment {

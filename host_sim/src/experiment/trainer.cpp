@@ -21,11 +21,11 @@
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/host/thread_pool.h"
 #include "slowfeat/rl/dqn.h"
+#include "slowfeat/sim/config_files.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/env.h"
 

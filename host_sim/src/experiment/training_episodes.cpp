@@ -1,8 +1,8 @@
 #include "slowfeat/experiment/training_episodes.h"
 
 #include "slowfeat/experiment/seeds.h"
-#include "slowfeat/sim/config_files.h"
 #include "slowfeat/host/files.h"
+#include "slowfeat/sim/config_files.h"
 
 namespace sf {
 namespace experiment {

@@ -19,12 +19,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/train_config.h"
-#include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/trainer.h"
+#include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
-#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/rl/slow_feature_learner.h"
 #include "slowfeat/sim/env.h"
 

@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/protocol.h"
-#include "slowfeat/deploy/quant_policy.h"
 #include "slowfeat/quant/policy_runner.h"
 
 namespace sf {
