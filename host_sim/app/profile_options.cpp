@@ -60,8 +60,9 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
   (*dir)->refuse_if_foreign();
   (*dir)->create_and_lock();
   const nlohmann::json config = experiment::to_json(p);
-  // A trained source is pinned by the CRC of the model it resolves to (its path may differ
-  // between machines; its bits may not).
+  // A trained source is pinned by the content id of the model it resolves to (its path may
+  // differ between machines; its bits may not). Roots written before the id existed recorded a
+  // CRC-32, the same for every model of one size: they are not compared.
   nlohmann::json source = nullptr;
   if (!p.source_model.empty()) {
     std::string model;
@@ -70,15 +71,17 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string("source_model (--source): ") + e.what());
     }
-    source = {{"model", model}, {"crc", host::file_crc32(model)}};
+    source = {{"model", model}, {"id", host::file_content_id(model)}};
   }
   if ((*dir)->has_manifest()) {
     const nlohmann::json stored = (*dir)->read_manifest();
     (*dir)->check_same_job("experiment", config, stored["config"]);
-    if (!source.is_null() && stored.contains("source") && stored["source"].value("crc", 0u) != source["crc"].get<uint32_t>())
-      throw std::runtime_error(root + " was started with another source model (CRC " +
-                               std::to_string(stored["source"].value("crc", 0u)) + "; " + source["model"].get<std::string>() +
-                               " has CRC " + std::to_string(source["crc"].get<uint32_t>()) + "): use a new --out");
+    if (!source.is_null() && stored.contains("source") && stored["source"].contains("id") &&
+        stored["source"]["id"].get<uint32_t>() != source["id"].get<uint32_t>())
+      throw std::runtime_error(root + " was started with another source model (id " +
+                               std::to_string(stored["source"]["id"].get<uint32_t>()) + "; " +
+                               source["model"].get<std::string>() + " has id " +
+                               std::to_string(source["id"].get<uint32_t>()) + "): use a new --out");
   } else {
     (*dir)->write_manifest("experiment", config, source.is_null() ? nlohmann::json::object() : nlohmann::json{{"source", source}});
   }

@@ -14,7 +14,6 @@
 #include <stdexcept>
 
 #include "slowfeat/core/blob.h"
-#include "slowfeat/core/crc32.h"
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/deploy/frame_recorder.h"
 #include "slowfeat/experiment/policy.h"
@@ -30,23 +29,6 @@ namespace experiment {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-uint32_t crc_of(const std::string& path) {
-  if (fs::is_directory(path)) {  // a .npy directory: the CRC of its files in name order
-    std::vector<std::string> names;
-    for (const fs::directory_entry& e : fs::directory_iterator(path))
-      if (e.is_regular_file()) names.push_back(e.path().string());
-    std::sort(names.begin(), names.end());
-    uint32_t c = 0;
-    for (const std::string& n : names) {
-      const std::vector<uint8_t> b = host::read_file(n);
-      c = crc32_update(c, b.data(), b.size());
-    }
-    return c;
-  }
-  const std::vector<uint8_t> b = host::read_file(path);
-  return crc32(b.data(), b.size());
-}
 
 bool is_int8_blob(const std::string& path) {
   const std::vector<uint8_t> b = host::read_file(path);
@@ -115,12 +97,12 @@ ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::
     blob = src;
   if (!blob.empty()) {
     t.source_model = t.backbone = fs::absolute(blob).string();
-    t.source_crc = t.backbone_crc = content_id_of_file(blob);
+    t.source_id = t.backbone_id = host::file_content_id(blob);
     out.policy = deploy::QuantPolicyHost::read(t.backbone);
   } else {
     // A run's best checkpoint, a float model file, or a state_dict .npy directory.
     t.source_model = fs::exists(src + "/0.weight.npy", ec) ? fs::absolute(src).string() : resolve_source_model(src);
-    t.source_crc = crc_of(t.source_model);
+    t.source_id = host::file_content_id(t.source_model);
     deploy::PolicySource ps;
     ps.weights = t.source_model;
     ps.how = "transfer.source";
@@ -135,7 +117,7 @@ ControllerBackbone resolve_controller_backbone(const TrainConfig& c, const std::
     out.policy = deploy::QuantPolicyHost::quantize(f, deploy::calibrate(f, frames, {}));
     out.unwritten = out.policy.blob();
     t.backbone = fs::absolute(backbone_out).string();
-    t.backbone_crc = content_id(out.unwritten);
+    t.backbone_id = host::content_id(out.unwritten);
   }
   const quant::QuantPolicy& q = out.policy.policy();
   if (q.transfer || q.net.shape.extra)
@@ -151,7 +133,7 @@ void write_backbone(const ControllerBackbone& b) {
 
 deploy::QuantPolicyHost load_backbone(const TransferInputs& t) {
   if (t.backbone.empty()) throw std::runtime_error("controller run: run.json names no int8 backbone");
-  if (content_id_of_file(t.backbone) != t.backbone_crc)
+  if (host::file_content_id(t.backbone) != t.backbone_id)
     throw std::runtime_error("controller run: the int8 backbone " + t.backbone + " changed since the run started");
   return deploy::QuantPolicyHost::read(t.backbone);
 }

@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "slowfeat/controller/controller_run.h"
-#include "slowfeat/core/crc32.h"
 #include "slowfeat/core/fpu.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
@@ -345,7 +344,7 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   const deploy::QuantPolicyHost& backbone = resolved.policy;
   const quant::QuantPolicy& bp = backbone.policy();
   const rl::SlowFeatureLearnerConfig lc = controller_learner_config(config, bp.net.shape.hidden, bp.net.fc1.output);
-  const uint32_t backbone_crc = inputs.backbone_crc;  // content_id, as the export's kBlobId
+  const uint32_t backbone_id = inputs.backbone_id;  // host::content_id, as the export's kBlobId
 
   enable_flush_to_zero();
   HostControllerAgent host_agent(bp, lc, config.seed);
@@ -365,12 +364,12 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   if (tag != rl::kHilReady) board.fail("the board answered tag " + std::to_string(tag) + " instead of ready");
   uint8_t ready[16];
   board.receive(ready, sizeof(ready), "the board's ready message");
-  const uint32_t board_crc = rl::get_u32(ready), board_d = rl::get_u32(ready + 4);
+  const uint32_t board_id = rl::get_u32(ready), board_d = rl::get_u32(ready + 4);
   const uint32_t board_arena_used = rl::get_u32(ready + 8), board_arena = rl::get_u32(ready + 12);
-  if (board_crc != backbone_crc || board_d != lc.state_dim) {
+  if (board_id != backbone_id || board_d != lc.state_dim) {
     char m[256];
     std::snprintf(m, sizeof(m), "the image runs another backbone (model id %08x, %u hidden units) than --source (%s: id %08x, %u)",
-                  board_crc, board_d, inputs.backbone.c_str(), backbone_crc, lc.state_dim);
+                  board_id, board_d, inputs.backbone.c_str(), backbone_id, lc.state_dim);
     board.fail(m);
   }
 
@@ -524,7 +523,7 @@ HilOutcome run_hil(const HilOptions& o_in, host::ProgressLine* progress) {
   j["image"] = fs::absolute(o.image).string();
   j["config"] = to_json(config);
   j["transfer_inputs"] = to_json(inputs);
-  j["board"] = {{"model_crc", board_crc}, {"hidden", board_d}, {"learner_arena_bytes", board_arena},
+  j["board"] = {{"model_id", board_id}, {"hidden", board_d}, {"learner_arena_bytes", board_arena},
                 {"learner_arena_used", board_arena_used}, {"env_steps", board_env}, {"grad_steps", board_grad},
                 {"whitening_rank", board_rank}};
   j["identical"] = r.identical;

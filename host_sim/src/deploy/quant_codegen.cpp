@@ -1,14 +1,11 @@
 #include "slowfeat/deploy/quant_codegen.h"
 
-#include "slowfeat/experiment/transfer.h"
-
 #include <cctype>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 
 namespace sf {
@@ -142,8 +139,8 @@ void write_policy_cpp(const std::string& dir, const quant::QuantPolicy& p, const
   if (!n.is_ok()) throw std::runtime_error(std::string("export: ") + n.status().message());
   blob.resize(n.value());
   char crc[120];
-  std::snprintf(crc, sizeof(crc), "constexpr uint32_t kBlobId = 0x%08xu;  // content_id of policy.sfb (experiment/transfer.h)\n",
-                static_cast<unsigned>(experiment::content_id(blob)));
+  std::snprintf(crc, sizeof(crc), "constexpr uint32_t kBlobId = 0x%08xu;  // host::content_id of policy.sfb (host/files.h)\n",
+                static_cast<unsigned>(host::content_id(blob)));
   h += crc;
   h += "extern const sf::quant::QuantPolicy kPolicy;\n\n}  // namespace " + o.ns + "\n";
 

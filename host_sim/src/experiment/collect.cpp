@@ -32,17 +32,19 @@ struct EpisodeRows {
 };
 
 nlohmann::json settings_json(const CollectSettings& s, const std::string& model) {
-  return {{"source", s.source}, {"source_model", model}, {"source_crc", host::file_crc32(model)},
+  return {{"source", s.source}, {"source_model", model}, {"source_id", host::file_content_id(model)},
           {"task", s.task},     {"episodes", s.episodes}, {"epsilon", static_cast<double>(s.epsilon)},
           {"seed", s.seed},     {"batch", s.batch}};
 }
 
 // What makes two collections the same job: the source's bits and the settings, not where the
-// files lie. Manifests written before source_crc existed compare without it.
-nlohmann::json identity_of(nlohmann::json config, bool with_crc) {
+// files lie. Manifests written before source_id existed compare without it (their source_crc,
+// the CRC-32 of a blob, is the same for every model of one size: no identity).
+nlohmann::json identity_of(nlohmann::json config, bool with_id) {
   config.erase("source");
   config.erase("source_model");
-  if (!with_crc) config.erase("source_crc");
+  config.erase("source_crc");
+  if (!with_id) config.erase("source_id");
   return config;
 }
 
@@ -70,8 +72,8 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   nlohmann::json recorded;  // collect.json of a collection whose arrays are to be regenerated
   if (out.has_manifest()) {
     const nlohmann::json stored = out.read_manifest()["config"];
-    const bool with_crc = stored.contains("source_crc");
-    out.check_same_job("collect", identity_of(config, with_crc), identity_of(stored, with_crc));
+    const bool with_id = stored.contains("source_id");
+    out.check_same_job("collect", identity_of(config, with_id), identity_of(stored, with_id));
     if (out.exists("collect.json")) {
       if (all_arrays_present(out)) {
         summary.already_complete = true;

@@ -232,7 +232,7 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   for (const CheckpointFile& f : files) {
     char name[64];
     std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", f.episode);
-    const nlohmann::json key = {{"settings", settings_json(settings)}, {"sets", sets_key}, {"model_crc", host::file_crc32(f.path)}};
+    const nlohmann::json key = {{"settings", settings_json(settings)}, {"sets", sets_key}, {"model_id", host::file_content_id(f.path)}};
     PolicyResults r;
     if (!load_cached(dir.file(name), key, &r)) {
       std::unique_ptr<BatchPolicy> policy = make_policy(f);

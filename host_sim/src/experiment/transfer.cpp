@@ -21,14 +21,6 @@ features::ProjectionMethod method_of(const std::string& mode) {
 
 }  // namespace
 
-uint32_t content_id(const std::vector<uint8_t>& bytes) {
-  uint32_t h = 2166136261u;
-  for (uint8_t b : bytes) h = (h ^ b) * 16777619u;
-  return h;
-}
-
-uint32_t content_id_of_file(const std::string& path) { return content_id(host::read_file(path)); }
-
 std::string resolve_source_model(const std::string& source) {
   std::error_code ec;
   if (!fs::is_directory(source, ec)) {
@@ -59,7 +51,7 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
   if (s.mode == "controller")
     throw std::logic_error("resolve_transfer: mode controller is resolved by controller/controller_run.h");
   t.source_model = resolve_source_model(s.source);
-  t.source_crc = host::file_crc32(t.source_model);
+  t.source_id = host::file_content_id(t.source_model);
   const host::CnnModel m = host::read_cnn_model(t.source_model);
   t.k = m.shape.hidden;
   if (s.mode != "full") {
@@ -73,15 +65,17 @@ TransferInputs resolve_transfer(const TransferSettings& s) {
       throw std::runtime_error(t.projection + " projects " + std::to_string(p.input_dim) + "-d inputs; the source has " +
                                std::to_string(m.shape.hidden) + " hidden units");
     t.k = p.output_dim;
-    t.projection_crc = host::file_crc32(t.projection);
+    t.projection_id = host::file_content_id(t.projection);
   }
   return t;
 }
 
 nlohmann::json to_json(const TransferInputs& t) {
-  nlohmann::json j = {{"mode", t.mode}, {"source_model", t.source_model}, {"source_crc", t.source_crc},
-                      {"projection", t.projection}, {"projection_crc", t.projection_crc}, {"k", t.k}};
-  if (!t.backbone.empty()) j["backbone"] = {{"file", t.backbone}, {"crc", t.backbone_crc}};
+  const char* const source_key = t.by_crc32 ? "source_crc" : "source_id";
+  const char* const projection_key = t.by_crc32 ? "projection_crc" : "projection_id";
+  nlohmann::json j = {{"mode", t.mode},       {"source_model", t.source_model}, {source_key, t.source_id},
+                      {"projection", t.projection}, {projection_key, t.projection_id}, {"k", t.k}};
+  if (!t.backbone.empty()) j["backbone"] = {{"file", t.backbone}, {"id", t.backbone_id}};
   return j;
 }
 
@@ -89,13 +83,15 @@ TransferInputs transfer_inputs_from_json(const nlohmann::json& j) {
   TransferInputs t;
   t.mode = j.at("mode").get<std::string>();
   t.source_model = j.at("source_model").get<std::string>();
-  t.source_crc = j.at("source_crc").get<uint32_t>();
+  t.by_crc32 = !j.contains("source_id") && j.contains("source_crc");
+  t.source_id = j.at(t.by_crc32 ? "source_crc" : "source_id").get<uint32_t>();
   t.projection = j.at("projection").get<std::string>();
-  t.projection_crc = j.at("projection_crc").get<uint32_t>();
+  t.projection_id = j.at(t.by_crc32 ? "projection_crc" : "projection_id").get<uint32_t>();
   t.k = j.at("k").get<uint32_t>();
   if (j.contains("backbone")) {
     t.backbone = j["backbone"].at("file").get<std::string>();
-    t.backbone_crc = j["backbone"].at("crc").get<uint32_t>();
+    // "crc" in run.json files written before the key was named for what it holds (the same id).
+    t.backbone_id = j["backbone"].at(j["backbone"].contains("id") ? "id" : "crc").get<uint32_t>();
   }
   return t;
 }
@@ -103,11 +99,14 @@ TransferInputs transfer_inputs_from_json(const nlohmann::json& j) {
 void check_unchanged(const TransferInputs& t, const std::string& what) {
   if (t.mode == "none") return;
   // A controller run computes with its int8 backbone alone (checked below), quantised once.
-  if (t.mode != "controller" && host::file_crc32(t.source_model) != t.source_crc)
+  const auto id_of = [&t](const std::string& path) {
+    return t.by_crc32 ? host::file_crc32(path) : host::file_content_id(path);
+  };
+  if (t.mode != "controller" && id_of(t.source_model) != t.source_id)
     throw std::runtime_error(what + ": the source model " + t.source_model + " changed since this run started");
-  if (!t.projection.empty() && host::file_crc32(t.projection) != t.projection_crc)
+  if (!t.projection.empty() && id_of(t.projection) != t.projection_id)
     throw std::runtime_error(what + ": the projection " + t.projection + " changed since this run started");
-  if (!t.backbone.empty() && content_id_of_file(t.backbone) != t.backbone_crc)
+  if (!t.backbone.empty() && host::file_content_id(t.backbone) != t.backbone_id)
     throw std::runtime_error(what + ": the int8 backbone " + t.backbone + " changed since this run started");
 }
 

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -30,6 +31,32 @@ std::vector<uint8_t> read_file(const std::string& path) {
 uint32_t file_crc32(const std::string& path) {
   const std::vector<uint8_t> b = read_file(path);
   return crc32(b.data(), b.size());
+}
+
+namespace {
+constexpr uint32_t kFnvOffset = 2166136261u, kFnvPrime = 16777619u;
+uint32_t fnv1a(uint32_t h, const uint8_t* data, size_t bytes) {
+  for (size_t i = 0; i < bytes; ++i) h = (h ^ data[i]) * kFnvPrime;
+  return h;
+}
+}  // namespace
+
+uint32_t content_id(const uint8_t* data, size_t bytes) { return fnv1a(kFnvOffset, data, bytes); }
+uint32_t content_id(const std::vector<uint8_t>& bytes) { return content_id(bytes.data(), bytes.size()); }
+
+uint32_t file_content_id(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) return content_id(read_file(path));
+  std::vector<std::string> names;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(path))
+    if (e.is_regular_file()) names.push_back(e.path().string());
+  std::sort(names.begin(), names.end());
+  uint32_t h = kFnvOffset;
+  for (const std::string& n : names) {
+    const std::vector<uint8_t> b = read_file(n);
+    h = fnv1a(h, b.data(), b.size());
+  }
+  return h;
 }
 
 bool is_atomic_write_leftover(const std::string& file_name) {

@@ -18,23 +18,20 @@
 namespace sf {
 namespace experiment {
 
-// An identity of a file's content: FNV-1a (32 bits) of its bytes. Not the CRC-32: a slowfeat
-// blob ends with the CRC-32 of what precedes it, and CRC-32 is linear, so the CRC-32 of any two
-// valid blobs of one length is the same (0x2144df1c for the whole file, with any fixed prefix
-// or suffix a constant too); it detects damage, not a replaced blob.
-uint32_t content_id(const std::vector<uint8_t>& bytes);
-uint32_t content_id_of_file(const std::string& path);
-
 struct TransferInputs {
   std::string mode = "none";
   std::string source_model;   // the model file used (a source run's best checkpoint)
   std::string projection;     // the projection file used ("" for full)
-  uint32_t source_crc = 0, projection_crc = 0;
+  // host::file_content_id of each file. A run.json written before the ids existed recorded
+  // the CRC-32 of the source and the projection ("source_crc", "projection_crc"): read back with
+  // by_crc32 set, checked by that CRC (which detects damage, not a replaced blob).
+  uint32_t source_id = 0, projection_id = 0;
+  bool by_crc32 = false;
   uint32_t k = 0;
   // Mode controller: the frozen int8 backbone (a cnn-int8 blob: the source's export, or the
-  // run's own quantisation of a float source, RUN_DIR/backbone.sfb), pinned by content_id.
+  // run's own quantisation of a float source, RUN_DIR/backbone.sfb), pinned by content id.
   std::string backbone;
-  uint32_t backbone_crc = 0;
+  uint32_t backbone_id = 0;
 };
 
 // A source run directory resolves to its best checkpoint by validation (RUN_DIR/evaluation.json,
@@ -47,7 +44,7 @@ TransferSettings absolute_paths(TransferSettings settings);
 
 nlohmann::json to_json(const TransferInputs& t);
 TransferInputs transfer_inputs_from_json(const nlohmann::json& j);
-// Throws when the files no longer have the checksums recorded in `stored`.
+// Throws when the files no longer have the content ids recorded in `stored`.
 void check_unchanged(const TransferInputs& stored, const std::string& what);
 
 std::unique_ptr<SourceFeatures> make_source_features(const TransferInputs& t, uint32_t max_batch);

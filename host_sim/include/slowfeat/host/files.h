@@ -10,8 +10,18 @@ namespace sf {
 namespace host {
 
 std::vector<uint8_t> read_file(const std::string& path);
-// CRC-32 of a whole file's bytes (the checksum run directories pin their inputs by).
+// CRC-32 of a whole file's bytes: detects damage to a file that carries no checksum of its own
+// (the collect arrays). Not an identity of a slowfeat blob: every blob ends with the CRC-32 of
+// what precedes it, and CRC-32 is linear, so the CRC-32 of any valid blob of a given length is
+// the same constant (0x2144df1c).
 uint32_t file_crc32(const std::string& path);
+// The identity run directories pin their inputs by (a source model, a projection, an int8
+// backbone, an evaluated checkpoint): FNV-1a (32 bits) of the bytes, which a blob's own
+// trailer does not cancel. For a directory (a state_dict of .npy files), of its regular files'
+// bytes in name order.
+uint32_t content_id(const uint8_t* data, size_t bytes);
+uint32_t content_id(const std::vector<uint8_t>& bytes);
+uint32_t file_content_id(const std::string& path);
 // Writes to "<path>.tmp-<pid>", flushes it to the disk (fsync), renames it over `path` and
 // flushes the directory: readers never see a partial file, even after a crash or SIGKILL.
 // Creates the missing parent directories first.
