@@ -222,6 +222,16 @@ add_test(NAME app.resource_faults
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/resource_faults_e2e.py $<TARGET_FILE:slowfeat>
                  ${CMAKE_CURRENT_BINARY_DIR}/app_resource_faults)
 set_tests_properties(app.numeric_fault_stops_job app.resource_faults PROPERTIES TIMEOUT 900)
+# The shipped source policy (models/source-primary) as a user meets it: re-evaluated it
+# reproduces its recorded results, it is a source for train / collect / render, the named
+# profiles transfer from it. (Not in host-asan: the paper network's evaluation and a transfer
+# episode take ~15 min in a Debug build; the test is about files and the Release build.)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_test(NAME app.shipped_model
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/shipped_model_e2e.py $<TARGET_FILE:slowfeat>
+                   ${PROJECT_SOURCE_DIR}/models/source-primary ${CMAKE_CURRENT_BINARY_DIR}/app_shipped_model)
+  set_tests_properties(app.shipped_model PROPERTIES TIMEOUT 900)
+endif()
 
 # The threaded code on its own, also run under ThreadSanitizer (preset host-tsan, with
 # Dqn.TwoTasks*): the thread pool of a training step and the job runner of `slowfeat run`

@@ -1,8 +1,10 @@
-// `slowfeat info`: what this build is (version, compiler, build type, blob format).
+// `slowfeat info`: what this build is (version, compiler, build type, blob format, the float
+// kernels' instruction set).
 #include <cstdio>
 
 #include "commands.h"
 #include "slowfeat/core/blob.h"
+#include "slowfeat/nn/precision.h"
 #include "slowfeat_version.h"
 
 namespace sf {
@@ -14,6 +16,7 @@ void add_info_command(CLI::App& app, ExitStatus&) {
     std::printf("slowfeat %s\n", SLOWFEAT_VERSION);
     std::printf("build type: %s\ncompiler: %s\n", SLOWFEAT_BUILD_TYPE, SLOWFEAT_COMPILER);
     std::printf("blob format version: %u\n", static_cast<unsigned>(kBlobVersion));
+    std::printf("float kernels: %s\n", nn::float_kernels_isa());
   });
 }
 

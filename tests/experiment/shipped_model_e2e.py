@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The shipped source policy (models/<name>, tools/models/ship_source.sh) as a user meets it:
-it loads and, re-evaluated here, reproduces its recorded protocol results bit for bit (one
-validation and one test result of the recorded ones, same seeds); it is a source for transfer
+it loads and, re-evaluated here, reproduces its recorded protocol results (one validation
+and one test result of the recorded ones, same seeds; bit for bit on the instruction set it
+was evaluated with); it is a source for transfer
 (`train --source`) and for `collect`; `render --policy` plays it into a valid GIF; a bad
 --policy is refused naming it.
 
@@ -12,7 +13,6 @@ import os
 import shutil
 import subprocess
 import sys
-import zlib
 
 SLOWFEAT, MODEL, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
 
@@ -36,28 +36,54 @@ episode = ev["best_episode"]
 recorded = json.load(open(os.path.join(MODEL, "evaluation", f"episode-{episode:06d}.json")))["results"]
 
 # 1. Re-evaluate the best checkpoint with one validation and one test result: the first
-#    recorded result of each (the same seeds) must come out identical.
+#    recorded result of each (the same seeds) must come out identical when this build's float
+#    kernels have the instruction set the model was evaluated with (evaluation.json,
+#    "float_kernels"; `slowfeat info`). Another ISA sums the products in another order, which
+#    flips the greedy action at a near tie now and then: the result must then agree within
+#    3 points of the path and 5 of success (a flipped episode moves a 100-configuration mean
+#    by about 1 point).
+info = run(["info"]).stdout
+isa = [l.split(":", 1)[1].strip() for l in info.splitlines() if l.startswith("float kernels:")]
+check(len(isa) == 1, "slowfeat info does not name the float kernels' ISA:\n" + info)
+exact = ev.get("float_kernels") == isa[0]
 copy = os.path.join(WORK, "model")
 shutil.copytree(MODEL, copy)
 r = run(["evaluate", copy, "--validation-results", "1", "--test-results", "1", "--no-plot"])
 check(r.returncode == 0, "evaluate failed: " + r.stderr[-2000:])
 again = json.load(open(os.path.join(copy, "evaluation", f"episode-{episode:06d}.json")))["results"]
 for split in ("validation", "test"):
-    check(again[split][0] == recorded[split][0],
-          f"{split} result 0 differs from the recorded one:\n{again[split][0]}\n{recorded[split][0]}")
+    a, b = again[split][0], recorded[split][0]
+    if exact:
+        check(a == b, f"{split} result 0 differs from the recorded one ({isa[0]} kernels both):\n{a}\n{b}")
+    else:
+        check(a["seed"] == b["seed"] and abs(a["all"]["path_pct"] - b["all"]["path_pct"]) <= 3.0 and
+              abs(a["all"]["success_pct"] - b["all"]["success_pct"]) <= 5.0,
+              f"{split} result 0 ({isa[0]} kernels; the model was evaluated with {ev.get('float_kernels')}) is "
+              f"not within 3 points of path / 5 of success of the recorded one:\n{a}\n{b}")
+print(f"re-evaluation: {'bit for bit' if exact else 'within tolerance'} ({isa[0]} kernels, recorded "
+      f"{ev.get('float_kernels')})")
 
-# 2. A source for transfer and for collect: the run pins the model by its CRC.
-crc = zlib.crc32(open(os.path.join(MODEL, best), "rb").read())
+# 2. A source for transfer and for collect: the run pins the model by its content id (FNV-1a
+# of the bytes, host/files.h; not its CRC-32, which is the same for every blob).
+def content_id(data):
+    h = 2166136261
+    for b in data:
+        h = ((h ^ b) * 16777619) & 0xFFFFFFFF
+    return h
+
+
+model_id = content_id(open(os.path.join(MODEL, best), "rb").read())
 t = os.path.join(WORK, "transfer")
 r = run(["train", "--task", "secondary", "--configs", "4", "--episodes", "1", "--transfer", "full", "--source", MODEL,
          "--set", "dqn.replay_capacity=300", "--set", "dqn.learning_starts=100", "--out", t])
 check(r.returncode == 0, "train --source MODEL failed: " + r.stderr[-2000:])
 inputs = json.load(open(os.path.join(t, "run.json")))["transfer_inputs"]
-check(inputs["source_crc"] == crc and inputs["k"] == 512, f"transfer inputs: {inputs}")
+check(inputs["source_id"] == model_id and inputs["k"] == 512, f"transfer inputs: {inputs}")
 c = os.path.join(WORK, "collect")
 r = run(["collect", MODEL, "--episodes", "2", "--out", c])
 check(r.returncode == 0, "collect MODEL failed: " + r.stderr[-2000:])
-check(json.load(open(os.path.join(c, "run.json")))["config"]["source_crc"] == crc, "collect did not pin the model's CRC")
+check(json.load(open(os.path.join(c, "run.json")))["config"]["source_id"] == model_id,
+      "collect did not pin the model's content id")
 
 # 3. render --policy MODEL writes a GIF of the episode.
 out = os.path.join(WORK, "render")

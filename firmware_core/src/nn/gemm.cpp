@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "layer_checks.h"
+#include "slowfeat/nn/precision.h"
 
 #if SF_NN_EIGEN_GEMM
 #include "eigen_nn.h"
@@ -141,6 +142,21 @@ void gemm_f32(Op op_a, Op op_b, uint32_t m, uint32_t n, uint32_t k, const float*
 }
 
 #endif
+
+// Defined here, in a file compiled with the nn kernels' -march, so that it names their ISA.
+const char* float_kernels_isa() {
+#if defined(__AVX512F__)
+  return "avx512f";
+#elif defined(__AVX2__) && defined(__FMA__)
+  return "avx2+fma";
+#elif defined(__x86_64__)
+  return "x86-64";
+#elif defined(__arm__) || defined(__aarch64__)
+  return "arm";
+#else
+  return "other";
+#endif
+}
 
 }  // namespace nn
 }  // namespace sf

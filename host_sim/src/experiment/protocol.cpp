@@ -12,6 +12,7 @@
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/train_config.h"
 #include "slowfeat/host/files.h"
+#include "slowfeat/nn/precision.h"
 #include "slowfeat/sim/config.h"
 #include "slowfeat/sim/config_files.h"
 
@@ -275,6 +276,8 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   j["protocol"] = settings_json(settings);
   j["protocol"].erase("cache_version");
   j["selection"] = "checkpoint with the highest mean validation % path covered";
+  // Float results are reproducible bit for bit on builds whose kernels share this ISA.
+  j["float_kernels"] = nn::float_kernels_isa();
   j["best_checkpoint"] = RunDir::checkpoint_name(b.episode);
   j["best_episode"] = b.episode;
   j["test"] = summary_json(b.test);

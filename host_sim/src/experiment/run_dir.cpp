@@ -14,6 +14,7 @@
 
 #include "slowfeat/experiment/settings.h"
 #include "slowfeat/host/files.h"
+#include "slowfeat/nn/precision.h"
 #include "slowfeat_git.h"
 #include "slowfeat_version.h"
 
@@ -107,6 +108,7 @@ void RunDir::write_manifest(const std::string& stage, const nlohmann::json& conf
   j["config"] = config;
   j["git_revision"] = SLOWFEAT_GIT_REVISION;
   j["slowfeat_version"] = SLOWFEAT_VERSION;
+  j["float_kernels"] = nn::float_kernels_isa();  // what the run's float arithmetic ran on
   j["created_utc"] = utc_now();
   host::write_text_atomic(file("run.json"), j.dump(2) + "\n");
 }

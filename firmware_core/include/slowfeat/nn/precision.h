@@ -53,5 +53,11 @@ Status precision_supported(Precision p, const CpuFeatures& cpu);
 // The same for this host (CPUID at each call: it is called at init, not per step).
 Status precision_supported(Precision p);
 
+// The instruction set the float32 kernels (src/nn, compiled for SLOWFEAT_NN_ARCH) were built
+// for: "avx512f", "avx2+fma", "x86-64" (baseline SSE2), "arm" or "other". Products sum in a
+// different order in each, so a float model's greedy actions (and a protocol result) are
+// reproducible bit for bit between builds with the same answer only; run.json records it.
+const char* float_kernels_isa();
+
 }  // namespace nn
 }  // namespace sf
