@@ -18,7 +18,8 @@ void add_profile_options(CLI::App* cmd, ProfileOptions& o) {
   cmd->add_option("--set", o.sets, "override a setting: key=value (e.g. grid.configs=20,50,100)");
   cmd->add_option("--seeds", o.seeds, "training seeds per (mode, N) (= grid.seeds)")->check(CLI::Range(1u, 1000u));
   cmd->add_option("--source", o.source,
-                  "trained source to transfer from: models/<name> or an evaluated run directory (= source_model; "
+                  "trained source to transfer from: models/<name> or an evaluated run directory (= source_model, default "
+                  "models/source-primary; "
                   "the profile's source stage is skipped)");
   cmd->add_option("--out", o.out, "run root directory");
   cmd->add_flag("--list-settings", o.list, "print every setting of the profile with its value and range");
@@ -56,23 +57,28 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
                                     std::unique_ptr<experiment::RunDir>* dir) {
   if (o.out.empty()) throw UsageError("--out RUN_ROOT is required");
   const std::string root = std::filesystem::absolute(o.out).lexically_normal().string();
-  *dir = std::make_unique<experiment::RunDir>(root);
-  (*dir)->refuse_if_foreign();
-  (*dir)->create_and_lock();
-  const nlohmann::json config = experiment::to_json(p);
   // A trained source is pinned by the content id of the model it resolves to (its path may
   // differ between machines; its bits may not). Roots written before the id existed recorded a
-  // CRC-32, the same for every model of one size: they are not compared.
+  // CRC-32, the same for every model of one size: they are not compared. Resolved before the
+  // root is created: a missing source leaves nothing behind.
   nlohmann::json source = nullptr;
   if (!p.source_model.empty()) {
     std::string model;
     try {
       model = experiment::resolve_source_model(experiment::absolute_source(p.source_model));
     } catch (const std::runtime_error& e) {
-      throw UsageError(std::string("source_model (--source): ") + e.what());
+      throw UsageError(std::string("source_model (--source): ") + e.what() +
+                       (p.source_model == experiment::kShippedSource
+                            ? " (the profile's shipped source, resolved against the working directory: run from the "
+                              "repository's root, pass --source PATH, or --set source_model= to train a source)"
+                            : ""));
     }
     source = {{"model", model}, {"id", host::file_content_id(model)}};
   }
+  *dir = std::make_unique<experiment::RunDir>(root);
+  (*dir)->refuse_if_foreign();
+  (*dir)->create_and_lock();
+  const nlohmann::json config = experiment::to_json(p);
   if ((*dir)->has_manifest()) {
     const nlohmann::json stored = (*dir)->read_manifest();
     (*dir)->check_same_job("experiment", config, stored["config"]);

@@ -4,7 +4,7 @@ it loads and, re-evaluated here, reproduces its recorded protocol results (one v
 and one test result of the recorded ones, same seeds; bit for bit on the instruction set it
 was evaluated with); it is a source for transfer
 (`train --source`) and for `collect`; `render --policy` plays it into a valid GIF; a bad
---policy is refused naming it.
+--policy is refused naming it; the named profiles transfer from it.
 
     shipped_model_e2e.py SLOWFEAT MODEL_DIR WORKDIR
 """
@@ -96,4 +96,25 @@ check(gif[:6] == b"GIF89a" and gif.count(b"\x21\xf9\x04") >= 30 and gif.endswith
 r = run(["render", "--policy", os.path.join(WORK, "no-such-model"), "--out", os.path.join(WORK, "r2")])
 check(r.returncode == 2 and "no-such-model" in r.stderr and not os.path.exists(os.path.join(WORK, "r2")),
       "a missing --policy was not refused naming it: " + r.stderr)
+# 4. Both named profiles transfer from the shipped model (resolved against the working
+#    directory): no source stage in the plan; `--set source_model=` brings it back; run from
+#    elsewhere, the missing default is refused with what to do.
+root = os.path.dirname(os.path.dirname(os.path.abspath(MODEL)))
+for profile in ("quick", "paper"):
+    plan = os.path.join(WORK, "plan-" + profile)
+    r = subprocess.run([SLOWFEAT, "plan", "--profile", profile, "--out", plan], capture_output=True, text=True, cwd=root)
+    check(r.returncode == 0, f"plan --profile {profile} failed: " + r.stderr[-2000:])
+    jobs = open(os.path.join(plan, "plan", "jobs.tsv")).read()
+    check("train-source" not in jobs and os.path.abspath(MODEL) in jobs,
+          f"plan --profile {profile} does not transfer from {MODEL}:\n{jobs[:1500]}")
+    own = os.path.join(WORK, "plan-own-" + profile)
+    r = subprocess.run([SLOWFEAT, "plan", "--profile", profile, "--set", "source_model=", "--out", own],
+                       capture_output=True, text=True, cwd=root)
+    check(r.returncode == 0 and "train-source" in open(os.path.join(own, "plan", "jobs.tsv")).read(),
+          f"plan --profile {profile} --set source_model= has no source stage: " + r.stderr[-2000:])
+r = subprocess.run([SLOWFEAT, "plan", "--profile", "quick", "--out", os.path.join(WORK, "plan-elsewhere")],
+                   capture_output=True, text=True, cwd=WORK)
+check(r.returncode == 2 and "models/source-primary" in r.stderr and "--set source_model=" in r.stderr
+      and not os.path.exists(os.path.join(WORK, "plan-elsewhere")),
+      "a missing shipped source was not refused with what to do, before creating the root: " + r.stderr)
 print("shipped model: ok")

@@ -36,12 +36,16 @@ ExperimentProfile named_profile(const std::string& name) {
   p.source.configs = 0;
   p.target.task = "secondary";
   p.target.configs = 20;  // replaced per job
+  // Transfer from the shipped source, so that neither profile spends its first hours (or, in
+  // the quick one, a 300-episode source that covers a quarter of the path) on the source;
+  // `source_model=` (empty) trains one by source.* instead.
+  p.source_model = kShippedSource;
   if (name == "paper") return p;
   if (name != "quick") throw std::invalid_argument("profile: unknown profile '" + name + "' (quick, paper)");
   // The whole pipeline with every figure in at most 30 minutes on a 2-core machine
-  // (docs/experiment.md explains the numbers and what they can show): a short source run on
-  // both cores (it runs alone; the grid fills the cores with jobs), N in {20, 50}, one seed,
-  // short target runs evaluated with fewer results.
+  // (docs/experiment.md explains the numbers and what they can show): N in {20, 50}, one
+  // seed, short target runs evaluated with fewer results; a source trained by the profile
+  // (source_model=) is a short run on both cores (it runs alone; the grid fills the cores).
   p.source.episodes = 300;
   p.source.checkpoint_every = 100;
   p.source.threads = 2;

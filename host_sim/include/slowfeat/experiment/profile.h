@@ -17,11 +17,15 @@
 namespace sf {
 namespace experiment {
 
+// The source policy shipped in the repository (models/README.md, issue 18's study), resolved
+// against the working directory like every path: tools/run.sh runs from the repository's root.
+inline constexpr const char* kShippedSource = "models/source-primary";
+
 struct ExperimentProfile {
   std::string name = "paper";
   // A trained, evaluated source to transfer from (a models/ entry or a run directory of
   // slowfeat train + evaluate); empty: the plan trains one by `source`. The run root records
-  // the model it resolves to by CRC.
+  // the model it resolves to by content id. Both named profiles start from kShippedSource.
   std::string source_model;
   TrainConfig source;              // the primary task, a fresh configuration every episode
   TrainConfig target;              // the secondary task; configs, seed and transfer per job
