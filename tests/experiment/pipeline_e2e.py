@@ -158,29 +158,19 @@ refused(["report", WORK + "/nowhere"], 1, "no analysis/analysis.json")
 check(not os.path.exists(WORK + "/y"), "a refused train created its --out directory")
 print(f"refusals: {time.time() - t0:.1f} s")
 
-# 4. A root kept as results are committed (issue 19): only the small result files (run.json,
-#    episodes.csv, train_summary.json, evaluation.json and evaluation/, figures; projections), no
-#    checkpoints (but the source's best), resume states, job markers or activation dataset,
+# 4. A root kept as results are committed (issue 19, tools/results/keep_results.py): only the
+#    small result files (run.json, episodes.csv, train_summary.json, evaluation.json and
+#    evaluation/, figures; projections), no checkpoints (but the source's best), resume states,
+#    job markers or activation dataset,
 #    moved to another path with the original gone. `run` must skip every finished train /
 #    evaluate / fit job (only collect, analyze and report run), regenerate the dataset to its
 #    recorded CRCs, and `report` must reproduce report.md.
 t0 = time.time()
 kept = os.path.join(WORK, "kept")
-KEEP = ["run.json", "episodes.csv", "train_summary.json", "evaluation.json",
-        "collect.json", "projection.sfb", "fit.json", "mean.npy", "matrix.npy", "values.npy", "features.npy"]
-best = json.load(open(os.path.join(a, "source", "evaluation.json")))["best_checkpoint"]
-for dirpath, _, files in os.walk(a):
-    rel = os.path.relpath(dirpath, a)
-    for f in files:
-        relf = os.path.normpath(os.path.join(rel, f))
-        keep = (rel == "settings" or relf == "run.json" or relf == os.path.join("source", best)
-                or any(relf.endswith(os.sep + k) or relf == k for k in KEEP) or relf.endswith(".png")
-                or os.path.basename(rel) == "evaluation")
-        if "collect" in relf and f.endswith(".npy"):
-            keep = False
-        if keep and not relf.startswith(("jobs", "logs", "plan", "analysis")) and relf != "report.md":
-            os.makedirs(os.path.dirname(os.path.join(kept, relf)), exist_ok=True)
-            shutil.copy2(os.path.join(a, relf), os.path.join(kept, relf))
+KEEP_TOOL = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "results", "keep_results.py")
+r = subprocess.run(["/usr/bin/python3", KEEP_TOOL, a, kept], capture_output=True, text=True)
+check(r.returncode == 0 and "not finished" not in r.stdout, "keep_results.py failed: " + r.stdout + r.stderr)
+check(not glob.glob(os.path.join(kept, "collect", "*.npy")), "the activation dataset was kept")
 check(not glob.glob(os.path.join(kept, "targets", "*", "checkpoints", "*")), "checkpoints were kept")
 report_a = open(os.path.join(a, "report.md")).read().replace(a, "ROOT")
 moved = a + "-moved"
