@@ -4,7 +4,7 @@ commits (results/paper/) and a later session continues from (docs/experiment.md,
 over sessions"): `slowfeat run --out DEST` on a fresh clone skips every job kept here, re-runs
 collect (the dataset is regenerated from the source to its recorded CRCs) and the jobs that
 were not finished. The report of record is made in DEST itself from what is kept (collect,
-analyze, report: results/paper/README.md), so that it names no machine's paths.
+analyze, report: results/paper/README.md), so that every number in it comes from the committed files.
 
 Kept, per directory:
   ROOT/run.json, ROOT/settings/*.json                the profile and its resolved settings

@@ -399,6 +399,14 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
     const nlohmann::json ev = read_json_file(source_dir + "/evaluation.json");
     a["source"] = {{"best_episode", ev["best_episode"]}, {"test", ev["test"]}, {"reference", ev["reference"]},
                    {"curve", ev["checkpoints"]}};
+    // A source trained elsewhere (source_model): where it is and how long it trained, for the
+    // report's header and its learning curve.
+    if (!profile.source_model.empty()) {
+      a["source"]["model"] = profile.source_model;
+      a["source"]["dir"] = source_dir;
+      if (fs::exists(source_dir + "/run.json"))
+        a["source"]["episodes"] = read_json_file(source_dir + "/run.json")["config"].value("episodes", 0u);
+    }
   }
   // Correlations over the activation dataset.
   if (dir.exists("collect/collect.json")) {

@@ -238,8 +238,16 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "# slowfeat report: slow-feature skill transfer on the planar UR10 twin\n\n";
   md << "Profile **" << profile.name << "** (" << roots.size() << " run root" << (roots.size() > 1 ? "s" : "") << ": ";
   for (size_t i = 0; i < roots.size(); ++i) md << (i ? ", " : "") << "`" << roots[i] << "`";
-  md << "). Source: " << profile.source.episodes << " episodes on the primary task (a fresh configuration every "
-     << "episode); transfer runs: " << profile.target.episodes << " episodes on the secondary (L-shaped) task with N "
+  const bool own_source = profile.source_model.empty();
+  if (own_source)
+    md << "). Source: " << profile.source.episodes << " episodes on the primary task (a fresh configuration every "
+       << "episode)";
+  else
+    md << "). Source: the trained source `" << profile.source_model << "`"
+       << (a0.contains("source") && a0["source"].contains("episodes")
+               ? " (" + std::to_string(a0["source"]["episodes"].get<unsigned>()) + " episodes on the primary task)"
+               : std::string());
+  md << "; transfer runs: " << profile.target.episodes << " episodes on the secondary (L-shaped) task with N "
      << "training configurations, " << profile.target.evaluation.test_results << " test results of "
      << profile.target.evaluation.test_configs << " unseen configurations at the best of every "
      << profile.target.checkpoint_every << "-episode checkpoint by " << profile.target.evaluation.validation_results
@@ -316,7 +324,17 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   }
   md << "![learning curves](analysis/fig_curves.png)\n\n";
 
-  // Source policy.
+  // Source policy. A source trained elsewhere has its learning curve copied beside the figures,
+  // so that the report shows it wherever the source lies.
+  std::string source_curve = "source/evaluation/learning_curve.png";
+  if (a0.contains("source") && a0["source"].contains("dir")) {
+    const std::string png = a0["source"]["dir"].get<std::string>() + "/evaluation/learning_curve.png";
+    std::error_code ec;
+    if (fs::exists(png, ec)) {
+      source_curve = "analysis/fig_source_learning_curve.png";
+      fs::copy_file(png, out_root + "/" + source_curve, fs::copy_options::overwrite_existing);
+    }
+  }
   if (a0.contains("source")) {
     const nlohmann::json& s = a0["source"];
     md << "## The source policy (primary task)\n\n"
@@ -329,7 +347,7 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
        << fmt(s["test"]["free"]["success_pct"]["mean"].get<double>()) << "); random policy "
        << fmt(s["reference"]["random"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %, scripted "
        << fmt(s["reference"]["scripted"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %.\n\n"
-       << "![source learning curve](source/evaluation/learning_curve.png)\n\n";
+       << "![source learning curve](" << source_curve << ")\n\n";
   }
 
   // Correlations.
