@@ -81,13 +81,26 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
   const nlohmann::json config = experiment::to_json(p);
   if ((*dir)->has_manifest()) {
     const nlohmann::json stored = (*dir)->read_manifest();
-    (*dir)->check_same_job("experiment", config, stored["config"]);
+    // The grid may grow or shrink (a campaign adds N = 20 and 200 to a root that ran 50 and
+    // 100; each cell is its own run directory, the same job whatever the grid): every other
+    // setting must match.
+    nlohmann::json identity = config, stored_identity = stored["config"];
+    identity.erase("grid");
+    stored_identity.erase("grid");
+    (*dir)->check_same_job("experiment", identity, stored_identity);
     if (!source.is_null() && stored.contains("source") && stored["source"].contains("id") &&
         stored["source"]["id"].get<uint32_t>() != source["id"].get<uint32_t>())
       throw std::runtime_error(root + " was started with another source model (id " +
                                std::to_string(stored["source"]["id"].get<uint32_t>()) + "; " +
                                source["model"].get<std::string>() + " has id " +
                                std::to_string(source["id"].get<uint32_t>()) + "): use a new --out");
+    if (stored["config"].value("grid", nlohmann::json()) != config["grid"]) {
+      std::printf("run root %s: grid %s -> %s (finished cells are kept)\n", root.c_str(),
+                  stored["config"].value("grid", nlohmann::json()).dump().c_str(), config["grid"].dump().c_str());
+      nlohmann::json extra = nlohmann::json::object();
+      if (stored.contains("source")) extra["source"] = stored["source"];
+      (*dir)->write_manifest("experiment", config, extra);
+    }
   } else {
     (*dir)->write_manifest("experiment", config, source.is_null() ? nlohmann::json::object() : nlohmann::json{{"source", source}});
   }

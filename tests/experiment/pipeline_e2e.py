@@ -142,7 +142,18 @@ refused(RUN + ["--set", "grid.modes=none,magic", "--out", WORK + "/x"], 2, "unkn
 refused(RUN + ["--set", "target.dqn.gamma=2", "--out", WORK + "/x"], 2, "target.dqn.gamma = 2 is outside 0..1")
 refused(RUN + ["--set", "grid.configs=20,x", "--out", WORK + "/x"], 2, "grid.configs")
 refused(RUN + ["--set", "features.k=600", "--out", WORK + "/x"], 2, "features.k = 600 exceeds")
-refused(RUN + ["--seeds", "2", "--out", a], 1, "another configuration", "grid.seeds: 1 -> 2")
+refused(RUN + ["--set", "target.episodes=5", "--out", a], 1, "another configuration", "target.episodes")
+# The grid of a root may change (a campaign adds cells): planned with a second seed, the root
+# keeps its finished cells and plans the new ones; planned back, it is the root it was.
+PLAN = ["plan", "--profile", "quick", "--config", PROFILE]
+r = run(PLAN + ["--seeds", "2", "--out", a])
+jobs = open(os.path.join(a, "plan", "jobs.tsv")).read()
+check(r.returncode == 0 and '"seeds":1' in r.stdout and '"seeds":2' in r.stdout and "train-none-N4-s2" in jobs
+      and json.load(open(os.path.join(a, "run.json")))["config"]["grid"]["seeds"] == 2,
+      "a root's grid could not grow: " + r.stdout[-400:] + r.stderr[-400:] + jobs[:300])
+r = run(PLAN + ["--out", a])
+check(r.returncode == 0 and json.load(open(os.path.join(a, "run.json")))["config"]["grid"]["seeds"] == 1,
+      "the root's grid was not planned back: " + r.stderr[-400:])
 check(not os.path.exists(WORK + "/x"), "a refused run created its directory")
 refused(["train", "--task", "secondary", "--configs", "4", "--transfer", "sfa", "--source", WORK + "/nowhere",
          "--projection", a + "/features/sfa", "--out", WORK + "/y"], 1, "source", "nowhere", "does not exist")
