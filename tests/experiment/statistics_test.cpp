@@ -107,6 +107,7 @@ TEST(TransferStatistics, PoolsSeedsAndTestsEveryPair) {
 
 TEST(Plan, JobsFollowTheirDependencies) {
   ExperimentProfile p = named_profile("paper");
+  p.source_model = "";  // the profile trains its own source (the default transfers from models/)
   const std::vector<Job> jobs = plan_jobs(p, "/root");
   std::map<std::string, const Job*> by_id;
   for (const Job& j : jobs) by_id[j.id] = &j;
@@ -134,6 +135,22 @@ TEST(Plan, JobsFollowTheirDependencies) {
   EXPECT_NE(line.find("--projection /root/features/pca"), std::string::npos) << line;
   EXPECT_NE(line.find("--out /root/targets/pca-N100-s1"), std::string::npos) << line;
   EXPECT_NE(line.find("--config /root/settings/target.json"), std::string::npos) << line;
+}
+
+TEST(Plan, TheNamedProfilesTransferFromTheShippedSource) {
+  for (const char* name : {"quick", "paper"}) {
+    const ExperimentProfile p = named_profile(name);
+    EXPECT_EQ(p.source_model, kShippedSource) << name;
+    const std::vector<Job> jobs = plan_jobs(p, "/root");
+    std::map<std::string, const Job*> by_id;
+    for (const Job& j : jobs) by_id[j.id] = &j;
+    EXPECT_FALSE(by_id.count("train-source") || by_id.count("evaluate-source")) << name;
+    ASSERT_TRUE(by_id.count("collect") && by_id.count("train-full-N50-s1")) << name;
+    EXPECT_TRUE(by_id["collect"]->deps.empty()) << name;
+    EXPECT_TRUE(by_id["train-full-N50-s1"]->deps.empty()) << name;  // the source is there: starts at once
+    const std::string line = command_line("/bin/slowfeat", *by_id["train-full-N50-s1"]);
+    EXPECT_NE(line.find("--source " + absolute_source(kShippedSource)), std::string::npos) << line;
+  }
 }
 
 TEST(Profile, QuickAndPaperAreValidAndRefuseNonsense) {

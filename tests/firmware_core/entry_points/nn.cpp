@@ -448,6 +448,7 @@ const EntryPointCase kCases[] = {
 
 const CannotFail kCannotFail[] = {
     {"sf::nn::clip_scale", "arithmetic on two floats (optim.h says what a NaN norm gives)"},
+    {"sf::nn::float_kernels_isa", "no arguments (a constant of the -march src/nn is compiled for)"},
 };
 
 }  // namespace
