@@ -70,7 +70,13 @@ for m in MODES:
     check(f"| {m} |" in report, f"report.md has no row for mode {m}")
 check("p = 0.082" in report or "paper 0.082" in report or "0.082 (N = 50)" in report, "paper p-values missing")
 pngs = glob.glob(os.path.join(a, "analysis", "fig_*.png"))
-check(len(pngs) == 7, f"{len(pngs)} figures")
+check(len(pngs) == 9, f"{len(pngs)} figures")
+# One blocked and one free test episode of the source, drawn and animated, named in the report.
+for kind in ("blocked", "free"):
+    gif = os.path.join(a, "analysis", f"source_episode_{kind}.gif")
+    check(os.path.exists(gif) and open(gif, "rb").read()[:6] == b"GIF89a", f"{gif} is not a GIF")
+    check(f"A {kind} test configuration" in report and f"fig_source_episode_{kind}.png" in report,
+          f"report.md does not show the source's {kind} episode")
 for p in pngs + [os.path.join(a, "source", "evaluation", "learning_curve.png")]:
     data = open(p, "rb").read()
     check(data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 2000, f"{p} is not a PNG")

@@ -10,16 +10,20 @@
 #include <vector>
 
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/episode_player.h"
 #include "slowfeat/experiment/plan.h"
 #include "slowfeat/experiment/protocol.h"
 #include "slowfeat/experiment/run_dir.h"
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/source_features.h"
 #include "slowfeat/experiment/statistics.h"
+#include "slowfeat/experiment/train_config.h"
+#include "slowfeat/experiment/training_episodes.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/npy.h"
 #include "slowfeat/sim/config_sampler.h"
+#include "slowfeat/sim/episode_writer.h"
 #include "slowfeat/sim/geometry.h"
 #include "slowfeat/sim/rasterizer.h"
 #include "slowfeat/sim/ur10_kinematics.h"
@@ -317,6 +321,36 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
   return out;
 }
 
+// One blocked and one free test episode of the source, played as `slowfeat render` plays a
+// policy (its best checkpoint, its evaluation epsilon, env seed 1): the first configuration of
+// each kind in the source's test set. Strips and GIFs under analysis/; what they show in the
+// returned list. A kept root (tools/results/keep_results.py) has no configs/: the set is drawn
+// again from the settings the source recorded, as its training drew it.
+nlohmann::json source_episodes(const std::string& source_dir, const std::string& out_dir) {
+  PlayablePolicy policy = load_playable_policy(source_dir);
+  const std::vector<sim::Config> test =
+      config_sets_of(train_config_from_json(read_json_file(source_dir + "/run.json")["config"], source_dir + "/run.json"),
+                     nullptr)
+          .test;
+  nlohmann::json out = nlohmann::json::array();
+  bool done[2] = {false, false};
+  for (size_t i = 0; i < test.size() && !(done[0] && done[1]); ++i) {
+    const PlayedEpisode ep = play_episode(*policy.policy, test[i], 1, policy.epsilon, Pcg32(1, 11), Pcg32(1, 7));
+    if (done[ep.blocked_at_start]) continue;
+    done[ep.blocked_at_start] = true;
+    const std::string kind = ep.blocked_at_start ? "blocked" : "free";
+    std::vector<sim::Frame> frames;
+    const size_t steps = ep.actions.size();
+    for (size_t t = 0; t <= steps; ++t)
+      if (t % 2 == 0 || t == steps) frames.push_back(ep.frames[t]);
+    sim::write_episode_strip(out_dir + "/fig_source_episode_" + kind + ".png", frames, 10, 2);
+    sim::write_episode_gif(out_dir + "/source_episode_" + kind + ".gif", frames, 2, 20);
+    out.push_back({{"kind", kind}, {"test_config", i}, {"steps", steps}, {"path_pct", ep.path_pct()},
+                   {"reached", ep.terminated}, {"return", ep.ret}});
+  }
+  return out;
+}
+
 nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
   const nn::CnnShape src = p.source.shape();
   nlohmann::json out = nlohmann::json::array();
@@ -399,6 +433,7 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
     const nlohmann::json ev = read_json_file(source_dir + "/evaluation.json");
     a["source"] = {{"best_episode", ev["best_episode"]}, {"test", ev["test"]}, {"reference", ev["reference"]},
                    {"curve", ev["checkpoints"]}};
+    a["source"]["played_episodes"] = source_episodes(source_dir, root + "/analysis");
     // A source trained elsewhere (source_model): where it is and how long it trained, for the
     // report's header and its learning curve.
     if (!profile.source_model.empty()) {

@@ -219,10 +219,11 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
                        {"reference", a0["reference"]}, {"runs", runs}};
   host::write_text_atomic(out_root + "/analysis/statistics.json", sj.dump(1) + "\n");
   if (out_root != roots[0]) {
-    // Figures read the first root's analysis (correlations, heatmaps) beside the merged statistics.
+    // Figures read the first root's analysis (correlations, heatmaps) beside the merged statistics;
+    // the source's played episodes are drawn by the analysis, copied as they are.
     host::write_text_atomic(out_root + "/analysis/analysis.json", a0.dump(1) + "\n");
     for (const fs::directory_entry& e : fs::directory_iterator(roots[0] + "/analysis"))
-      if (e.path().extension() == ".npy")
+      if (e.path().extension() == ".npy" || e.path().filename().string().find("source_episode_") != std::string::npos)
         fs::copy_file(e.path(), out_root + "/analysis/" + e.path().filename().string(), fs::copy_options::overwrite_existing);
   }
   std::string error;
@@ -348,6 +349,14 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
        << fmt(s["reference"]["random"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %, scripted "
        << fmt(s["reference"]["scripted"]["test"]["all"]["path_pct"]["mean"].get<double>()) << " %.\n\n"
        << "![source learning curve](" << source_curve << ")\n\n";
+    if (s.contains("played_episodes"))
+      for (const nlohmann::json& e : s["played_episodes"]) {
+        const std::string kind = e["kind"].get<std::string>();
+        md << "A " << kind << " test configuration (test set index " << e["test_config"] << "), played by the source: "
+           << e["steps"] << " steps, " << fmt(e["path_pct"].get<double>()) << " % of the path, goal "
+           << (e["reached"].get<bool>() ? "reached" : "not reached") << " (every second frame; animation: `analysis/source_episode_"
+           << kind << ".gif`).\n\n![source, a " << kind << " test episode](analysis/fig_source_episode_" << kind << ".png)\n\n";
+      }
   }
 
   // Correlations.
