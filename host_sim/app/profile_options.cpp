@@ -7,6 +7,7 @@
 #include "slowfeat/experiment/plan.h"
 #include "slowfeat/experiment/transfer.h"
 #include "slowfeat/host/files.h"
+#include "slowfeat/host/net_io.h"
 
 namespace sf {
 namespace app {
@@ -68,11 +69,18 @@ std::string prepare_experiment_root(const ProfileOptions& o, const experiment::E
       model = experiment::resolve_source_model(experiment::absolute_source(p.source_model));
     } catch (const std::runtime_error& e) {
       throw UsageError(std::string("source_model (--source): ") + e.what() +
-                       (p.source_model == experiment::kShippedSource
+                       (p.source_model == experiment::kShippedSource || p.source_model == experiment::kShippedCompactSource
                             ? " (the profile's shipped source, resolved against the working directory: run from the "
                               "repository's root, pass --source PATH, or --set source_model= to train a source)"
                             : ""));
     }
+    // k and the resources table are computed from source.network: it must be the model's.
+    const nn::CnnShape have = host::read_cnn_model(model).shape, want = p.source.shape();
+    if (!(have.conv1 == want.conv1 && have.conv2 == want.conv2 && have.conv3 == want.conv3 && have.hidden == want.hidden &&
+          have.extra == want.extra))
+      throw UsageError("source_model (--source): " + model + " is not the '" + p.source.network +
+                       "' network that source.network names (hidden layer " + std::to_string(have.hidden) + " vs " +
+                       std::to_string(want.hidden) + "): set source.network (and target.network) to its network");
     source = {{"model", model}, {"id", host::file_content_id(model)}};
   }
   *dir = std::make_unique<experiment::RunDir>(root);

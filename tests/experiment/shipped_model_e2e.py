@@ -100,18 +100,26 @@ check(r.returncode == 2 and "no-such-model" in r.stderr and not os.path.exists(o
 #    directory): no source stage in the plan; `--set source_model=` brings it back; run from
 #    elsewhere, the missing default is refused with what to do.
 root = os.path.dirname(os.path.dirname(os.path.abspath(MODEL)))
-for profile in ("quick", "paper"):
+COMPACT = os.path.join(root, "models", "source-primary-compact")
+for profile, shipped in (("quick", COMPACT), ("paper", os.path.abspath(MODEL))):
     plan = os.path.join(WORK, "plan-" + profile)
     r = subprocess.run([SLOWFEAT, "plan", "--profile", profile, "--out", plan], capture_output=True, text=True, cwd=root)
     check(r.returncode == 0, f"plan --profile {profile} failed: " + r.stderr[-2000:])
     jobs = open(os.path.join(plan, "plan", "jobs.tsv")).read()
-    check("train-source" not in jobs and os.path.abspath(MODEL) in jobs,
-          f"plan --profile {profile} does not transfer from {MODEL}:\n{jobs[:1500]}")
+    check("train-source" not in jobs and shipped in jobs,
+          f"plan --profile {profile} does not transfer from {shipped}:\n{jobs[:1500]}")
     own = os.path.join(WORK, "plan-own-" + profile)
     r = subprocess.run([SLOWFEAT, "plan", "--profile", profile, "--set", "source_model=", "--out", own],
                        capture_output=True, text=True, cwd=root)
     check(r.returncode == 0 and "train-source" in open(os.path.join(own, "plan", "jobs.tsv")).read(),
           f"plan --profile {profile} --set source_model= has no source stage: " + r.stderr[-2000:])
+# A source whose network is not source.network is refused before the root is created (k and the
+# resources table are computed from source.network).
+r = subprocess.run([SLOWFEAT, "plan", "--profile", "quick", "--source", os.path.abspath(MODEL),
+                    "--out", os.path.join(WORK, "plan-mismatch")], capture_output=True, text=True, cwd=root)
+check(r.returncode == 2 and "source.network" in r.stderr and "'compact'" in r.stderr
+      and not os.path.exists(os.path.join(WORK, "plan-mismatch")),
+      "a paper-network source for the compact quick profile was not refused before creating the root: " + r.stderr)
 r = subprocess.run([SLOWFEAT, "plan", "--profile", "quick", "--out", os.path.join(WORK, "plan-elsewhere")],
                    capture_output=True, text=True, cwd=WORK)
 check(r.returncode == 2 and "models/source-primary" in r.stderr and "--set source_model=" in r.stderr

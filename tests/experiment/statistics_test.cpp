@@ -140,7 +140,11 @@ TEST(Plan, JobsFollowTheirDependencies) {
 TEST(Plan, TheNamedProfilesTransferFromTheShippedSource) {
   for (const char* name : {"quick", "paper"}) {
     const ExperimentProfile p = named_profile(name);
-    EXPECT_EQ(p.source_model, kShippedSource) << name;
+    // The paper profile: the paper network; the quick one: the compact network throughout.
+    const std::string shipped = std::string(name) == "paper" ? kShippedSource : kShippedCompactSource;
+    EXPECT_EQ(p.source_model, shipped) << name;
+    EXPECT_EQ(p.source.network, std::string(name) == "paper" ? "paper" : "compact") << name;
+    EXPECT_EQ(p.target.network, p.source.network) << name;
     const std::vector<Job> jobs = plan_jobs(p, "/root");
     std::map<std::string, const Job*> by_id;
     for (const Job& j : jobs) by_id[j.id] = &j;
@@ -149,7 +153,7 @@ TEST(Plan, TheNamedProfilesTransferFromTheShippedSource) {
     EXPECT_TRUE(by_id["collect"]->deps.empty()) << name;
     EXPECT_TRUE(by_id["train-full-N50-s1"]->deps.empty()) << name;  // the source is there: starts at once
     const std::string line = command_line("/bin/slowfeat", *by_id["train-full-N50-s1"]);
-    EXPECT_NE(line.find("--source " + absolute_source(kShippedSource)), std::string::npos) << line;
+    EXPECT_NE(line.find("--source " + absolute_source(shipped)), std::string::npos) << line;
   }
 }
 

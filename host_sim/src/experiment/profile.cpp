@@ -46,6 +46,14 @@ ExperimentProfile named_profile(const std::string& name) {
   // (docs/experiment.md explains the numbers and what they can show): N in {20, 50}, one
   // seed, short target runs evaluated with fewer results; a source trained by the profile
   // (source_model=) is a short run on both cores (it runs alone; the grid fills the cores).
+  // The compact network throughout (the controller's, 69,897 parameters): its train step is
+  // ~4x cheaper than the paper network's, which on an AVX2-only host is what decides whether
+  // the profile fits (42 minutes with the paper network there, docs/experiment.md); k = 20 of
+  // its 64 hidden units, enough for the report's 20 PCA / SFA heatmaps.
+  p.source_model = kShippedCompactSource;
+  p.source.network = "compact";
+  p.target.network = "compact";
+  p.k = 20;
   p.source.episodes = 300;
   p.source.checkpoint_every = 100;
   p.source.threads = 2;

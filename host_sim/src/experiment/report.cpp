@@ -367,7 +367,7 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
        << (a0.contains("collect") ? a0["collect"]["rows"].dump() : std::string("?")) << " decisions of "
        << (a0.contains("collect") ? a0["collect"]["episodes"].dump() : std::string("?"))
        << " episodes of the frozen source policy; the paper's value / unit in brackets.\n\n"
-       << "| feature | full (512) | PCA | SFA | IncSFA |\n| --- | --- | --- | --- | --- |\n";
+       << "| feature | full (" << c["full"]["units"] << ") | PCA | SFA | IncSFA |\n| --- | --- | --- | --- | --- |\n";
     for (int f = 0; f < 9; ++f) {
       md << "| " << kPaperCorr[f].feature << " |";
       const double paper[3] = {kPaperCorr[f].full, kPaperCorr[f].pca, kPaperCorr[f].sfa};
@@ -406,7 +406,13 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
        << "![neurons](analysis/fig_neurons.png)\n\n";
   }
   // Resources.
-  md << "## Resources per mode\n\nThe new network's last layer (FC (512 + k) -> 9) and the frozen transfer map "
+  // The target network's hidden width: the last layer's inputs less the transferred k.
+  std::string hidden = "hidden";
+  for (const nlohmann::json& r : a0["resources"])
+    if (r["mode"] != "controller" && r.contains("last_layer_inputs"))
+      hidden = std::to_string(r["last_layer_inputs"].get<uint64_t>() - r["k"].get<uint64_t>());
+  md << "## Resources per mode\n\nThe new network's last layer (FC (" << hidden
+     << " + k) -> 9) and the frozen transfer map "
         "(projection; the frozen source network's forward runs for every mode but none).\n\n"
      << "| mode | k | last layer params | bytes (f32) | MACs | transfer map params | bytes (f32) | map MACs | frozen "
         "source MACs |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";

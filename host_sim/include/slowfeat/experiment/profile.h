@@ -17,15 +17,18 @@
 namespace sf {
 namespace experiment {
 
-// The source policy shipped in the repository (models/README.md, issue 18's study), resolved
+// The source policies shipped in the repository (models/README.md, issue 18's study), resolved
 // against the working directory like every path: tools/run.sh runs from the repository's root.
+// The paper profile transfers from the paper network, the quick one from the compact network.
 inline constexpr const char* kShippedSource = "models/source-primary";
+inline constexpr const char* kShippedCompactSource = "models/source-primary-compact";
 
 struct ExperimentProfile {
   std::string name = "paper";
   // A trained, evaluated source to transfer from (a models/ entry or a run directory of
   // slowfeat train + evaluate); empty: the plan trains one by `source`. The run root records
-  // the model it resolves to by content id. Both named profiles start from kShippedSource.
+  // the model it resolves to by content id; its network must be source.network. The paper
+  // profile starts from kShippedSource, the quick one from kShippedCompactSource.
   std::string source_model;
   TrainConfig source;              // the primary task, a fresh configuration every episode
   TrainConfig target;              // the secondary task; configs, seed and transfer per job
