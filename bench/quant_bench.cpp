@@ -1,6 +1,6 @@
 // Google Benchmark of the int8 policy on the host (paper configuration, batch 1): one frame in,
 // Q-values out, through the planned arena, on each kernel path compiled in (avx512-vnni,
-// portable), plus the per-layer cost of the fast path. Weights from `net init` seed 1,
+// avx2, portable), plus the per-layer cost of the fast path. Weights from `net init` seed 1,
 // quantised with calibration on 256 recorded frames of the twin (the kernels' speed does not
 // depend on the values). tools/bench/compare_torch_int8.py runs this next to the float path
 // (nn_bench BM_Forward/1) and PyTorch's quantised engines. Counter: GOP/s (2 ops per MAC).
@@ -62,6 +62,7 @@ void BM_Int8Forward(benchmark::State& state) {
 }
 BENCHMARK(BM_Int8Forward)
     ->Arg(static_cast<int>(KernelPath::kAvx512Vnni))
+    ->Arg(static_cast<int>(KernelPath::kAvx2))
     ->Arg(static_cast<int>(KernelPath::kPortable))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -26,6 +26,7 @@ add_library(firmware_core STATIC
   src/nn/precision.cpp
   src/quant/kernels.cpp
   src/quant/kernels_arm_dsp.cpp
+  src/quant/kernels_avx2.cpp
   src/quant/kernels_avx512.cpp
   src/quant/model.cpp
   src/quant/policy_runner.cpp
@@ -75,9 +76,9 @@ if(NOT CMAKE_CROSSCOMPILING)
                                 src/features/projection.cpp
                                 PROPERTIES COMPILE_OPTIONS "-march=${SLOWFEAT_NN_ARCH};-fno-math-errno;${slowfeat_avx_warnings}"
                                            COMPILE_DEFINITIONS "Eigen=sf_features_Eigen")
-    # The int8 host fast path (AVX-512 VNNI) is compiled for the same instruction set; the
-    # portable int8 path stays baseline so that it is what any host build runs.
-    set_source_files_properties(src/quant/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    # The int8 host fast paths (AVX-512 VNNI, AVX2) are compiled for the same instruction set;
+    # the portable int8 path stays baseline so that it is what any host build runs.
+    set_source_files_properties(src/quant/kernels_avx512.cpp src/quant/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS
                                 "-march=${SLOWFEAT_NN_ARCH};${slowfeat_avx_warnings}")
   endif()
 endif()

@@ -155,10 +155,9 @@ void run_quant_checks(Checker& c) {
   SF_CHECK(c, quant::requantize(1 << 30, 0x7fffffff, 2) == 0x7ffffffe);
   SF_CHECK(c, quant::requantize(-1000000, 1518500250, -31) == 0);
   c.begin_suite("quant.kernel_paths");
-  const KernelPath paths[2] = {KernelPath::kArmDsp, KernelPath::kAvx512Vnni};
   uint64_t seed = 1;
-  for (KernelPath path : paths) {
-    if (!quant::kernel_path_available(path)) continue;
+  for (KernelPath path : quant::kKernelPaths) {
+    if (path == KernelPath::kPortable || !quant::kernel_path_available(path)) continue;
     c.print("  quant: checking the ");
     c.print(quant::kernel_path_name(path));
     c.print(" path against the portable one\n");

@@ -3,7 +3,7 @@
 //                          [--random-fraction F]        frames of the twin with the steps between them:
 //                          DIR/{frames,task,episode,action,reward,terminated,truncated,lengths}.npy
 //   slowfeat quant forward --model policy.sfb --frames frames.npy [--out q.npy] [--raw out.bin]
-//                          [--path portable|avx512-vnni]  int8 Q-values (raw: the controller's record)
+//                          [--path portable|avx512-vnni|avx2]  int8 Q-values (raw: the controller's record)
 //   slowfeat quant compare RUN_DIR|WEIGHTS --model policy.sfb --frames frames.npy [--tasks task.npy]
 //                          [--json out.json]            int8 vs float: greedy agreement, Q error
 //   slowfeat quant evaluate RUN_DIR --model policy.sfb [--checkpoint episode-NNNNNN] [--out FILE.json]
@@ -40,13 +40,13 @@ struct QuantOptions {
 
 quant::KernelPath parse_path(const std::string& s) {
   if (s == "best") return quant::best_kernel_path();
-  for (quant::KernelPath p : {quant::KernelPath::kPortable, quant::KernelPath::kArmDsp, quant::KernelPath::kAvx512Vnni}) {
+  for (quant::KernelPath p : quant::kKernelPaths) {
     if (s == quant::kernel_path_name(p)) {
       if (!quant::kernel_path_available(p)) throw UsageError("--path: '" + s + "' is not compiled into this build");
       return p;
     }
   }
-  throw UsageError("--path: unknown kernel path '" + s + "' (best, portable, avx512-vnni)");
+  throw UsageError("--path: unknown kernel path '" + s + "' (best, portable, arm-dsp, avx512-vnni, avx2)");
 }
 
 void run_record(const QuantOptions& o) {
@@ -162,7 +162,7 @@ void add_quant_command(CLI::App& app, ExitStatus& /*exit*/) {
   fwd->add_option("--frames", o->frames, "frames.npy (N x 64 x 64 x 3 uint8)")->required();
   fwd->add_option("--out", o->out, "q.npy: N x actions float32 (dequantised)");
   fwd->add_option("--raw", o->raw, "the controller's binary record per frame (q accumulators, hidden, features)");
-  fwd->add_option("--path", o->path, "kernel path: best | portable | avx512-vnni")->capture_default_str();
+  fwd->add_option("--path", o->path, "kernel path: best | portable | avx512-vnni | avx2")->capture_default_str();
   fwd->callback([o] { run_forward(*o); });
 
   CLI::App* cmp = quant->add_subcommand("compare", "int8 vs float on the same frames");

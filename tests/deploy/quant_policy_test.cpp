@@ -97,7 +97,7 @@ void check_plan(const nn::CnnShape& net, bool transfer, const nn::CnnShape& src,
 }
 
 TEST(ArenaPlan, SafeAndWithinBudgetsForEveryConfiguration) {
-  for (KernelPath path : {KernelPath::kPortable, KernelPath::kArmDsp, KernelPath::kAvx512Vnni}) {
+  for (KernelPath path : kKernelPaths) {
     check_plan(kPaperCnn, false, kPaperCnn, path);
     check_plan(kCompactCnn, false, kCompactCnn, path);
     check_plan(nn::with_extra(kCompactCnn, 8), true, kCompactCnn, path);
@@ -147,10 +147,11 @@ TEST(PolicyRunner, AllHostPathsAndPlansAgreeBitForBit) {
   few.count = 40;
   few.data.assign(frames.data.begin(), frames.data.begin() + 40 * frames.frame_bytes);
   const deploy::PolicyOutputs ref = deploy::int8_forward(q.policy(), few, nullptr, KernelPath::kPortable);
-  if (kernel_path_available(KernelPath::kAvx512Vnni)) {
-    const deploy::PolicyOutputs v = deploy::int8_forward(q.policy(), few, nullptr, KernelPath::kAvx512Vnni);
-    EXPECT_EQ(v.q_acc, ref.q_acc);
-    EXPECT_EQ(v.hidden8, ref.hidden8);
+  for (KernelPath path : {KernelPath::kAvx512Vnni, KernelPath::kAvx2}) {
+    if (!kernel_path_available(path)) continue;
+    const deploy::PolicyOutputs v = deploy::int8_forward(q.policy(), few, nullptr, path);
+    EXPECT_EQ(v.q_acc, ref.q_acc) << kernel_path_name(path);
+    EXPECT_EQ(v.hidden8, ref.hidden8) << kernel_path_name(path);
   }
   // The same model in an arena laid out without any convolution over its input.
   const ArenaPlan plain = plan_policy(kCompactCnn, false, kCompactCnn, KernelPath::kPortable, false);

@@ -19,8 +19,9 @@ namespace quant {
 namespace {
 
 std::vector<KernelPath> host_paths() {
-  std::vector<KernelPath> p{KernelPath::kPortable};
-  if (kernel_path_available(KernelPath::kAvx512Vnni)) p.push_back(KernelPath::kAvx512Vnni);
+  std::vector<KernelPath> p;
+  for (KernelPath k : kKernelPaths)
+    if (k != KernelPath::kArmDsp && kernel_path_available(k)) p.push_back(k);
   return p;
 }
 
@@ -131,6 +132,11 @@ void run_conv_case(const ConvCase& c, uint64_t seed, bool saturating_input = fal
   if (d.out_c > 2) {  // an all-zero channel
     for (uint32_t k = 0; k < d.k(); ++k) w[k] = 0;
   }
+  if (d.out_c > 9) {  // a multiplier above 1 (a left shift): the vector paths' other branch
+    const Multiplier m = quantize_multiplier(1.5);
+    mult[9] = m.multiplier;
+    shift[9] = m.shift;
+  }
   const S8Params p{c.in_zp, c.out_zp, c.act_min, c.act_max};
   const std::vector<int64_t> acc = testref::conv_acc(d, p, in, w, bias);
   std::vector<int8_t> expect(acc.size());
@@ -181,6 +187,11 @@ void run_fc_case(uint32_t n_in, uint32_t n_out, int32_t zp, int32_t out_zp, int3
     const Multiplier m = quantize_multiplier(std::ldexp(0.5 + 0.5 * rng.uniform_double(), -static_cast<int>(rng.below(10)) - 10));
     mult[o] = m.multiplier;
     shift[o] = m.shift;
+  }
+  if (n_out > 9) {  // a multiplier above 1 (a left shift): the vector paths' other branch
+    const Multiplier m = quantize_multiplier(1.5);
+    mult[9] = m.multiplier;
+    shift[9] = m.shift;
   }
   const S8Params p{zp, out_zp, act_min, 127};
   const std::vector<int64_t> acc = testref::fc_acc(d, zp, in, w, bias);

@@ -78,6 +78,7 @@ const char* kernel_path_name(KernelPath p) {
     case KernelPath::kPortable: return "portable";
     case KernelPath::kArmDsp: return "arm-dsp";
     case KernelPath::kAvx512Vnni: return "avx512-vnni";
+    case KernelPath::kAvx2: return "avx2";
   }
   return "unknown";
 }
@@ -92,6 +93,7 @@ bool kernel_path_available(KernelPath p) {
       return false;
 #endif
     case KernelPath::kAvx512Vnni: return detail::avx512_vnni_compiled();
+    case KernelPath::kAvx2: return detail::avx2_compiled();
   }
   return false;
 }
@@ -99,6 +101,7 @@ bool kernel_path_available(KernelPath p) {
 KernelPath best_kernel_path() {
   if (kernel_path_available(KernelPath::kArmDsp)) return KernelPath::kArmDsp;
   if (kernel_path_available(KernelPath::kAvx512Vnni)) return KernelPath::kAvx512Vnni;
+  if (kernel_path_available(KernelPath::kAvx2)) return KernelPath::kAvx2;
   return KernelPath::kPortable;
 }
 
@@ -136,6 +139,9 @@ void detail::run_conv2d_s8(KernelPath path, const ConvS8Dims& d, const S8Params&
     case KernelPath::kAvx512Vnni:
       conv2d_s8_avx512(d, p, q, input, weights, bias, output, scratch, order);
       return;
+    case KernelPath::kAvx2:
+      conv2d_s8_avx2(d, p, q, input, weights, bias, output, scratch, order);
+      return;
     default:
       conv2d_s8_portable(d, p, q, input, weights, bias, output, scratch, order);
       return;
@@ -153,6 +159,9 @@ void detail::run_fully_connected_s8(KernelPath path, const FcS8Dims& d, const S8
 #endif
     case KernelPath::kAvx512Vnni:
       fully_connected_s8_avx512(d, p, q, input, weights, bias, output, acc_out, scratch);
+      return;
+    case KernelPath::kAvx2:
+      fully_connected_s8_avx2(d, p, q, input, weights, bias, output, acc_out, scratch);
       return;
     default:
       fully_connected_s8_portable(d, p, q, input, weights, bias, output, acc_out, scratch);

@@ -52,6 +52,14 @@ void fully_connected_s8_avx512(const FcS8Dims& d, const S8Params& p, const PerCh
                                const int8_t* weights, const int32_t* bias, int8_t* output, int32_t* acc_out,
                                void* scratch);
 
+// Defined in kernels_avx2.cpp; true when that file was compiled with AVX2.
+bool avx2_compiled();
+void conv2d_s8_avx2(const ConvS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
+                    const int8_t* weights, const int32_t* bias, int8_t* output, void* scratch, RowOrder order);
+void fully_connected_s8_avx2(const FcS8Dims& d, const S8Params& p, const PerChannel& q, const int8_t* input,
+                             const int8_t* weights, const int32_t* bias, int8_t* output, int32_t* acc_out,
+                             void* scratch);
+
 }  // namespace detail
 }  // namespace quant
 }  // namespace sf

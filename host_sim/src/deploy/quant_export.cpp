@@ -82,7 +82,8 @@ ExportOutcome export_int8(const ExportSettings& o, const std::string& out_dir) {
   j["macs_per_frame"] = p.macs();
   j["arena_bytes"] = {{"arm-dsp", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kArmDsp)},
                       {"portable", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kPortable)},
-                      {"avx512-vnni", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kAvx512Vnni)}};
+                      {"avx512-vnni", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kAvx512Vnni)},
+                      {"avx2", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kAvx2)}};
   j["agreement_on_calibration_frames"] = {{"frames", agree.frames},
                                           {"greedy_action_agreement", agree.agreement()},
                                           {"max_abs_q_error", agree.max_abs_q_error},

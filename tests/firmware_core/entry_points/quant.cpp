@@ -100,7 +100,7 @@ void conv_rejects(q::KernelPath path) {
 }
 
 void conv2d_s8_with() {
-  for (q::KernelPath path : {q::KernelPath::kPortable, q::KernelPath::kArmDsp, q::KernelPath::kAvx512Vnni})
+  for (q::KernelPath path : q::kKernelPaths)
     if (q::kernel_path_available(path)) conv_rejects(path);
 }
 
@@ -163,7 +163,7 @@ void fc_rejects(q::KernelPath path) {
 }
 
 void fully_connected_s8_with() {
-  for (q::KernelPath path : {q::KernelPath::kPortable, q::KernelPath::kArmDsp, q::KernelPath::kAvx512Vnni})
+  for (q::KernelPath path : q::kKernelPaths)
     if (q::kernel_path_available(path)) fc_rejects(path);
 }
 
@@ -198,7 +198,7 @@ void fc_s32_rejects(q::KernelPath path) {
 }
 
 void fully_connected_s8_s32_with() {
-  for (q::KernelPath path : {q::KernelPath::kPortable, q::KernelPath::kArmDsp, q::KernelPath::kAvx512Vnni})
+  for (q::KernelPath path : q::kKernelPaths)
     if (q::kernel_path_available(path)) fc_s32_rejects(path);
 }
 

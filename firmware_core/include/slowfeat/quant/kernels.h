@@ -15,7 +15,8 @@
 //
 // Paths, bit-identical (the int32 accumulator is exact on every path and all of them requantise
 // with requantize()): kPortable (plain loops the compiler vectorises), kArmDsp (Cortex-M4/M7
-// DSP extension: SXTB16 + SMLAD dual 16-bit multiply-accumulates), kAvx512Vnni (host: VPDPBUSD).
+// DSP extension: SXTB16 + SMLAD dual 16-bit multiply-accumulates), kAvx512Vnni (host: VPDPBUSD),
+// kAvx2 (hosts without VNNI: VPMADDWD on int16-widened operands).
 // The plain functions use the best path compiled in; the *_with() forms pick one (tests,
 // benchmarks) and return kInvalidArgument for a path this build lacks.
 //
@@ -31,10 +32,13 @@
 namespace sf {
 namespace quant {
 
-enum class KernelPath : uint8_t { kPortable = 0, kArmDsp = 1, kAvx512Vnni = 2 };
-const char* kernel_path_name(KernelPath p);  // "portable", "arm-dsp", "avx512-vnni"
+enum class KernelPath : uint8_t { kPortable = 0, kArmDsp = 1, kAvx512Vnni = 2, kAvx2 = 3 };
+const char* kernel_path_name(KernelPath p);  // "portable", "arm-dsp", "avx512-vnni", "avx2"
 bool kernel_path_available(KernelPath p);
 KernelPath best_kernel_path();
+// Every path, compiled in or not (tests, tools and arena tables iterate over it).
+inline constexpr KernelPath kKernelPaths[] = {KernelPath::kPortable, KernelPath::kArmDsp, KernelPath::kAvx512Vnni,
+                                              KernelPath::kAvx2};
 
 constexpr uint32_t pad4(uint32_t n) { return (n + 3u) & ~3u; }
 
@@ -90,20 +94,23 @@ enum class RowOrder : uint8_t { kAscending = 0, kDescending = 1 };
 // Chosen per path at compile time, so that the controller's arena is planned with its own.
 constexpr uint32_t kConvDspColumns = 2;  // output pixels per partial im2col on the DSP path
 constexpr uint32_t kConvVnniColumns = 8;
+constexpr uint32_t kConvAvx2Columns = 4;
 //   portable: one im2col column (int16) and the accumulators of one output pixel
 //   arm-dsp:  kConvDspColumns im2col columns (int16, input zero point subtracted, the two
 //             interleaved group by group) and one int8 column for inputs of 1-3 channels
 //   vnni:     kConvVnniColumns im2col columns (uint8, input + 128) and the corrected biases
+//   avx2:     kConvAvx2Columns im2col columns (int16, input zero point subtracted)
 constexpr size_t conv2d_s8_scratch_bytes_for(KernelPath p, const ConvS8Dims& d) {
   return p == KernelPath::kArmDsp ? static_cast<size_t>(kConvDspColumns) * d.k_padded() * sizeof(int16_t) + d.k_padded()
          : p == KernelPath::kAvx512Vnni
              ? static_cast<size_t>(kConvVnniColumns) * d.k_padded() + static_cast<size_t>(d.out_c) * sizeof(int32_t)
+         : p == KernelPath::kAvx2 ? static_cast<size_t>(kConvAvx2Columns) * d.k_padded() * sizeof(int16_t)
              : static_cast<size_t>(d.k_padded()) * sizeof(int16_t) + static_cast<size_t>(d.out_c) * sizeof(int32_t);
 }
 //   portable: the accumulators; arm-dsp: the input as int16 minus its zero point;
-//   vnni: the input as uint8 (+ 128) and the accumulators
+//   vnni: the input as uint8 (+ 128) and the accumulators; avx2: the input as int16 minus its zero point
 constexpr size_t fully_connected_s8_scratch_bytes_for(KernelPath p, const FcS8Dims& d) {
-  return p == KernelPath::kArmDsp ? static_cast<size_t>(d.in_padded()) * sizeof(int16_t)
+  return p == KernelPath::kArmDsp || p == KernelPath::kAvx2 ? static_cast<size_t>(d.in_padded()) * sizeof(int16_t)
          : p == KernelPath::kAvx512Vnni ? static_cast<size_t>(d.in_padded()) + static_cast<size_t>(d.out) * sizeof(int32_t)
                                         : static_cast<size_t>(d.out) * sizeof(int32_t);
 }
@@ -117,12 +124,14 @@ constexpr size_t cmax_size(size_t a, size_t b) { return a > b ? a : b; }
 constexpr size_t conv2d_s8_scratch_bytes_any(const ConvS8Dims& d) {
   return cmax_size(cmax_size(conv2d_s8_scratch_bytes_for(KernelPath::kPortable, d),
                              conv2d_s8_scratch_bytes_for(KernelPath::kArmDsp, d)),
-                   conv2d_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d));
+                   cmax_size(conv2d_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d),
+                             conv2d_s8_scratch_bytes_for(KernelPath::kAvx2, d)));
 }
 constexpr size_t fully_connected_s8_scratch_bytes_any(const FcS8Dims& d) {
   return cmax_size(cmax_size(fully_connected_s8_scratch_bytes_for(KernelPath::kPortable, d),
                              fully_connected_s8_scratch_bytes_for(KernelPath::kArmDsp, d)),
-                   fully_connected_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d));
+                   cmax_size(fully_connected_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d),
+                             fully_connected_s8_scratch_bytes_for(KernelPath::kAvx2, d)));
 }
 
 // --- operators ---
