@@ -80,10 +80,9 @@ ExportOutcome export_int8(const ExportSettings& o, const std::string& out_dir) {
   j["weight_bytes"] = p.weight_bytes();
   j["blob_bytes"] = blob.size();
   j["macs_per_frame"] = p.macs();
-  j["arena_bytes"] = {{"arm-dsp", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kArmDsp)},
-                      {"portable", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kPortable)},
-                      {"avx512-vnni", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kAvx512Vnni)},
-                      {"avx2", quant::PolicyRunner::arena_bytes(p, quant::KernelPath::kAvx2)}};
+  j["arena_bytes"] = nlohmann::json::object();
+  for (quant::KernelPath path : quant::kKernelPaths)
+    j["arena_bytes"][quant::kernel_path_name(path)] = quant::PolicyRunner::arena_bytes(p, path);
   j["agreement_on_calibration_frames"] = {{"frames", agree.frames},
                                           {"greedy_action_agreement", agree.agreement()},
                                           {"max_abs_q_error", agree.max_abs_q_error},

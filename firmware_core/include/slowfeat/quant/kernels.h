@@ -122,16 +122,14 @@ size_t fully_connected_s8_scratch_bytes(const FcS8Dims& d);
 // Largest scratch any compiled path may need (what a host arena reserves).
 constexpr size_t cmax_size(size_t a, size_t b) { return a > b ? a : b; }
 constexpr size_t conv2d_s8_scratch_bytes_any(const ConvS8Dims& d) {
-  return cmax_size(cmax_size(conv2d_s8_scratch_bytes_for(KernelPath::kPortable, d),
-                             conv2d_s8_scratch_bytes_for(KernelPath::kArmDsp, d)),
-                   cmax_size(conv2d_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d),
-                             conv2d_s8_scratch_bytes_for(KernelPath::kAvx2, d)));
+  size_t most = 0;
+  for (KernelPath p : kKernelPaths) most = cmax_size(most, conv2d_s8_scratch_bytes_for(p, d));
+  return most;
 }
 constexpr size_t fully_connected_s8_scratch_bytes_any(const FcS8Dims& d) {
-  return cmax_size(cmax_size(fully_connected_s8_scratch_bytes_for(KernelPath::kPortable, d),
-                             fully_connected_s8_scratch_bytes_for(KernelPath::kArmDsp, d)),
-                   cmax_size(fully_connected_s8_scratch_bytes_for(KernelPath::kAvx512Vnni, d),
-                             fully_connected_s8_scratch_bytes_for(KernelPath::kAvx2, d)));
+  size_t most = 0;
+  for (KernelPath p : kKernelPaths) most = cmax_size(most, fully_connected_s8_scratch_bytes_for(p, d));
+  return most;
 }
 
 // --- operators ---
