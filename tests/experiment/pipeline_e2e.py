@@ -104,6 +104,10 @@ for space, c in an["correlations"].items():
         check(0.0 <= e["max_abs_r"] <= 1.0 + 1e-12, f"{space} {e['feature']}: |r| = {e['max_abs_r']}")
         check(all(0.0 <= v <= 1.0 + 1e-12 for v in e["abs_sorted"]), f"{space} {e['feature']}: |r| outside [0, 1]")
 check(len(an["runs"]) == len(MODES), f"{len(an['runs'])} transfer runs analysed")
+# The dataset's decisions per tip cell: every decision in one cell (the tips are on the table).
+visits = np.load(os.path.join(a, "analysis", an["heatmaps"]["files"]["tip"]["visits"]))
+check(visits.shape == (an["heatmaps"]["grid"],) * 2 and visits.min() >= 0 and visits.sum() == len(y),
+      f"tip visits {visits.shape}, sum {visits.sum()}, dataset rows {len(y)}")
 reference = results_of(a)
 frozen = {k: v for k, v in reference.items() if k.startswith("source/checkpoints") or "projection.sfb" in k}
 

@@ -122,6 +122,16 @@ def heatmap_grid(root, analysis, which, out):
         return False
     spaces = [s for s in ("sfa", "pca") if s in h["files"][which]]
     ext = h["extent"][which]
+    # The tip map's cells the source's dataset never visits: a response there is to states
+    # outside the data the projection was fitted on (docs/experiment.md). Never, not "seldom":
+    # 100 episodes leave most cells with fewer than 10 decisions, and dots on all of them hide
+    # the maps.
+    rare = None
+    if "visits" in h["files"][which]:
+        visits = np.load(os.path.join(root, "analysis", h["files"][which]["visits"]))
+        g = visits.shape[0]
+        rows, cols = np.nonzero(visits == 0)
+        rare = (ext[0] + (cols + 0.5) * (ext[1] - ext[0]) / g, ext[3] - (rows + 0.5) * (ext[3] - ext[2]) / g)
     fig, axes = plt.subplots(4 * len(spaces), 5, figsize=(9, 7.6 * len(spaces)))
     for si, space in enumerate(spaces):
         maps = np.load(os.path.join(root, "analysis", h["files"][which][space]))
@@ -130,10 +140,16 @@ def heatmap_grid(root, analysis, which, out):
             ax.imshow(maps[u], extent=(ext[0], ext[1], ext[2], ext[3]), cmap="viridis", aspect="auto")
             ax.set_title(f"{space.upper()} {u + 1}", fontsize=7)
             ax.set_xticks([]), ax.set_yticks([])
+            if rare is not None:
+                ax.plot(rare[0], rare[1], ".", color="white", ms=1.5)
             if which != "tip":
                 ax.plot([0], [0], "w+", ms=5)
     names = {"tip": "tip position", "rel_goal": "goal - tip", "rel_obstacle": "obstacle - tip"}
-    fig.suptitle(f"mean response vs {names[which]}", fontsize=10)
+    title = f"mean response vs {names[which]}"
+    if rare is not None:
+        title += "\nwhite dots: cells the source's dataset never visits"
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.975 if len(spaces) > 1 else 0.95), h_pad=0.6, w_pad=0.4)
     save(fig, out)
     return True
 

@@ -163,10 +163,38 @@ nlohmann::json correlation_table(const std::vector<float>& units, size_t rows, s
 
 namespace {
 
+// The source dataset's decisions per cell of the tip map (row 0 = +y, as the maps): the tip of
+// each row from its joint angles (forward kinematics of the twin's arm), checked against the
+// row's recorded tip-goal distance, so that a kinematics that is not the twin's cannot pass.
+// A heatmap cell the source seldom visits is a state outside the data its projections were
+// fitted on (docs/experiment.md): the report marks those cells.
+std::vector<int32_t> dataset_tip_visits(const std::vector<double>& joints, const std::vector<double>& goal,
+                                        const std::vector<double>& d_tip_goal, uint32_t grid) {
+  const size_t rows = d_tip_goal.size();
+  std::vector<int32_t> visits(static_cast<size_t>(grid) * grid, 0);
+  const double hx = sim::kTableHalfX, hy = sim::kTableHalfY;
+  for (size_t t = 0; t < rows; ++t) {
+    sim::JointAngles q;
+    for (int j = 0; j < 6; ++j) q[static_cast<size_t>(j)] = joints[t * 6 + static_cast<size_t>(j)];
+    const sim::Point3 f = sim::ur10_forward(q).origin[6];
+    const sim::Vec2 tip{f.x + sim::kBaseX, f.y + sim::kBaseY};
+    const double d = sim::distance(tip, sim::Vec2{goal[t * 2], goal[t * 2 + 1]});
+    if (std::fabs(d - d_tip_goal[t]) > 1e-6)
+      throw std::runtime_error("collect/: row " + std::to_string(t) + ": the joints' tip is " + std::to_string(d) +
+                               " m from the goal, the dataset records " + std::to_string(d_tip_goal[t]) + " m");
+    const auto cell = [grid](double u) {
+      return static_cast<size_t>(std::clamp(static_cast<long>(std::floor(u * grid)), 0L, static_cast<long>(grid) - 1));
+    };
+    ++visits[cell((hy - tip.y) / (2 * hy)) * grid + cell((tip.x + hx) / (2 * hx))];
+  }
+  return visits;
+}
+
 // The sweeps of SPEC section 6's heatmaps. Units: the first `first` SFA and PCA outputs and
 // two full-layer neurons.
 nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, const nlohmann::json& correlations,
-                        uint32_t grid, uint32_t layouts, sim::Task task, host::ProgressLine* progress) {
+                        uint32_t grid, uint32_t layouts, sim::Task task, const std::vector<int32_t>& tip_visits,
+                        host::ProgressLine* progress) {
   const std::string model = resolve_source_model(source_dir);
   constexpr uint32_t kBatch = 64;
   SourceFeatures source(model, "", kBatch);
@@ -318,6 +346,8 @@ nlohmann::json heatmaps(const std::string& root, const std::string& source_dir, 
     host::write_npy<int32_t>(root + "/analysis/" + file, {grid, grid}, c.data());
     out["files"][maps[map]]["samples"] = file;
   }
+  host::write_npy<int32_t>(root + "/analysis/heatmap_tip_visits.npy", {grid, grid}, tip_visits.data());
+  out["files"]["tip"]["visits"] = "heatmap_tip_visits.npy";
   return out;
 }
 
@@ -453,6 +483,7 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
     const std::vector<double> dg = npy_vector<double>(c + "d_tip_goal.npy", rows, 1);
     const std::vector<double> dob = npy_vector<double>(c + "d_tip_obstacle.npy", rows, 1);
     const std::vector<uint8_t> blocked = npy_vector<uint8_t>(c + "path_blocked.npy", rows, 1);
+    const std::vector<double> goal = npy_vector<double>(c + "goal.npy", rows, 2);
     a["collect"] = cj;
     nlohmann::json corr;
     corr["full"] = {{"units", h}, {"table", correlation_table(hidden, rows, h, joints, dg, dob, blocked)}};
@@ -468,7 +499,8 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
     a["correlations"] = corr;
     if (source_evaluated)
       a["heatmaps"] = heatmaps(root, source_dir, corr, profile.heatmap_grid, profile.heatmap_layouts,
-                               profile.source.task_enum(), progress);
+                               profile.source.task_enum(), dataset_tip_visits(joints, goal, dg, profile.heatmap_grid),
+                               progress);
   }
   a["resources"] = resources(profile, root);
   host::write_text_atomic(root + "/analysis/analysis.json", a.dump(1) + "\n");
