@@ -425,6 +425,7 @@ nlohmann::json resources(const ExperimentProfile& p, const std::string& root) {
     const uint64_t source_macs = mode == "none" ? 0 : src.macs_per_frame() - static_cast<uint64_t>(src.actions) * src.head_in();
     out.push_back({{"mode", mode},
                    {"k", k},
+                   {"target_hidden", target.hidden},
                    {"last_layer_inputs", target.head_in()},
                    {"last_layer_params", head + target.actions},
                    {"last_layer_bytes_f32", 4 * (head + target.actions)},

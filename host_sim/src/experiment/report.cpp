@@ -406,11 +406,10 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
        << "![neurons](analysis/fig_neurons.png)\n\n";
   }
   // Resources.
-  // The target network's hidden width: the last layer's inputs less the transferred k.
+  // The target network's hidden width, as the analysis recorded it.
   std::string hidden = "hidden";
   for (const nlohmann::json& r : a0["resources"])
-    if (r["mode"] != "controller" && r.contains("last_layer_inputs"))
-      hidden = std::to_string(r["last_layer_inputs"].get<uint64_t>() - r["k"].get<uint64_t>());
+    if (r.contains("target_hidden")) hidden = std::to_string(r["target_hidden"].get<uint64_t>());
   md << "## Resources per mode\n\nThe new network's last layer (FC (" << hidden
      << " + k) -> 9) and the frozen transfer map "
         "(projection; the frozen source network's forward runs for every mode but none).\n\n"
