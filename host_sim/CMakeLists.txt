@@ -91,6 +91,7 @@ add_library(host_experiment STATIC
   src/experiment/profile.cpp
   src/experiment/plan.cpp
   src/experiment/job_runner.cpp
+  src/experiment/job_eta.cpp
   src/experiment/statistics.cpp
   src/experiment/analysis.cpp
   src/experiment/report.cpp

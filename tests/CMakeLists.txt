@@ -238,7 +238,9 @@ endif()
 # (compiled from its sources so that host-tsan builds no more than these tests need).
 slowfeat_test(thread_pool_test SOURCES host_sim/thread_pool_test.cpp LIBS host_net)
 slowfeat_test(job_runner_test
-  SOURCES experiment/job_runner_test.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_runner.cpp
+  SOURCES experiment/job_runner_test.cpp experiment/job_eta_test.cpp
+          ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_runner.cpp
+          ${PROJECT_SOURCE_DIR}/host_sim/src/experiment/job_eta.cpp
           ${PROJECT_SOURCE_DIR}/host_sim/src/host/progress.cpp
   LIBS host_io firmware_core nlohmann_json::nlohmann_json)
 

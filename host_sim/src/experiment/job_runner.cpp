@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "slowfeat/experiment/job_eta.h"
 #include "slowfeat/host/files.h"
 
 namespace sf {
@@ -28,6 +29,7 @@ struct Running {
   const Job* job;
   pid_t pid;
   Clock::time_point started;
+  bool resumed;  // continues an earlier invocation's work: not a sample for the ETA
 };
 
 // The last non-empty line of a job's log (its latest progress line).
@@ -78,28 +80,31 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
   host::make_directories(root + "/logs");
   auto marker = [&](const Job& j) { return root + "/jobs/" + j.id + ".done"; };
   std::set<std::string> done, failed;
-  double total_cost = 0.0, done_cost = 0.0;
   for (const Job& j : jobs) {
-    total_cost += j.cost;
     // Finished: its marker, or every result file it names (a root kept without markers).
     const bool results_present =
         !j.results.empty() && std::all_of(j.results.begin(), j.results.end(),
                                           [](const std::string& f) { return std::filesystem::exists(f); });
     if (std::filesystem::exists(marker(j)) || results_present) {
       done.insert(j.id);
-      done_cost += j.cost;
       ++result.skipped_done;
     }
   }
   std::vector<Running> running;
   std::set<std::string> started;
-  const auto t0 = Clock::now();
-  double busy_cost_s = 0.0, finished_cost = 0.0;  // for the ETA: seconds per unit of cost
+  JobEta timing;
   host::ProgressLine status(out, o.status_interval_s);
   auto eta = [&]() -> std::string {
-    if (finished_cost <= 0.0) return "?";
-    const double per_unit = busy_cost_s / finished_cost;
-    return host::format_duration(per_unit * (total_cost - done_cost) / std::max(1u, o.jobs));
+    std::vector<std::pair<const Job*, double>> left;
+    for (const Job& j : jobs) {
+      if (done.count(j.id) || failed.count(j.id)) continue;
+      double elapsed = 0.0;
+      for (const Running& r : running)
+        if (r.job == &j) elapsed = std::chrono::duration<double>(Clock::now() - r.started).count();
+      left.emplace_back(&j, elapsed);
+    }
+    const double s = timing.remaining_s(left);
+    return s < 0.0 ? "?" : host::format_duration(s / std::max(1u, o.jobs));
   };
   bool stopping = false;
   auto draw = [&](bool force) {
@@ -145,7 +150,8 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
       if (!next) break;
       started.insert(next->id);
       const std::string log = root + "/logs/" + next->id + ".log";
-      running.push_back({next, spawn(o.program, *next, log), Clock::now()});
+      const bool resumed = resumes_partial_work(*next);
+      running.push_back({next, spawn(o.program, *next, log), Clock::now(), resumed});
       status.message("run: started " + next->id + " (log: " + log + ")");
     }
     if (running.empty()) break;
@@ -165,9 +171,7 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
       if (ok) {
         host::write_text_atomic(marker(j), "done\n");
         done.insert(j.id);
-        done_cost += j.cost;
-        finished_cost += j.cost;
-        busy_cost_s += secs;
+        if (!running[i].resumed) timing.add_sample(j, secs);
         ++result.done;
         status.message("run: finished " + j.id + " in " + host::format_duration(secs));
       } else if (!(stopping && WIFEXITED(st) && (WEXITSTATUS(st) == 130 || WEXITSTATUS(st) == 143))) {
@@ -188,7 +192,6 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
   }
   draw(true);
   status.finish();
-  (void)t0;
   return result;
 }
 
