@@ -87,6 +87,7 @@ add_library(host_experiment STATIC
   src/experiment/numeric_faults.cpp
   src/experiment/source_features.cpp
   src/experiment/transfer.cpp
+  src/experiment/hidden_moments.cpp
   src/experiment/collect.cpp
   src/experiment/profile.cpp
   src/experiment/plan.cpp

@@ -169,7 +169,7 @@ slowfeat_test(vec_env_test SOURCES sim/vec_env_test.cpp LIBS host_sim host_net)
 slowfeat_test(experiment_test
   SOURCES experiment/settings_test.cpp experiment/evaluator_test.cpp experiment/trainer_test.cpp
           experiment/statistics_test.cpp experiment/numeric_faults_test.cpp experiment/run_dir_test.cpp
-          experiment/transfer_test.cpp
+          experiment/transfer_test.cpp experiment/hidden_moments_test.cpp
   LIBS host_experiment)
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   slowfeat_test(experiment_learning_test SOURCES experiment/learning_test.cpp LIBS host_experiment)

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "slowfeat/experiment/collect.h"
+#include "slowfeat/nn/precision.h"
 
 namespace sf {
 namespace app {
@@ -32,6 +33,10 @@ void add_collect_command(CLI::App& app, ExitStatus&) {
     }
     std::printf("collect: %u episodes, %llu decisions (reached the goal in %.1f%%) -> %s/hidden.npy, lengths.npy, ...\n",
                 r.episodes, static_cast<unsigned long long>(r.rows), r.success_pct, out->c_str());
+    if (!r.rounding_of.empty())
+      std::printf("collect: hidden.npy agrees with collect.json's record (%s float kernels) within their rounding, not bit for bit "
+                  "(this build's: %s); the record is kept\n",
+                  r.rounding_of.c_str(), nn::float_kernels_isa());
   });
 }
 

@@ -208,14 +208,52 @@ try:
     got = results_of(kept)
     check(got["collect/hidden.npy"] == reference["collect/hidden.npy"], "the regenerated dataset differs")
     # A changed dataset recipe is caught: a wrong recorded CRC makes collect refuse.
-    cj = json.load(open(os.path.join(kept, "collect", "collect.json")))
-    cj["arrays"]["hidden.npy"] ^= 1
-    json.dump(cj, open(os.path.join(kept, "collect", "collect.json"), "w"))
-    os.remove(os.path.join(kept, "collect", "hidden.npy"))
-    r = run(["collect", os.path.join(kept, "source"), "--out", os.path.join(kept, "collect"), "--episodes", "4",
-             "--task", "primary"])
-    check(r.returncode != 0 and "the regenerated hidden.npy has CRC" in r.stderr, "a dataset CRC mismatch passed: " + r.stderr[-300:])
+    manifest = os.path.join(kept, "collect", "collect.json")
+    record = json.load(open(manifest))
+    check(record["float_kernels"] == json.load(open(os.path.join(kept, "run.json")))["float_kernels"]
+          and len(record["hidden_moments"]["sum"]) == record["hidden_units"], "collect.json lacks its float kernels or moments")
+
+    def recollect(edit):
+        cj = json.loads(json.dumps(record))
+        edit(cj)
+        json.dump(cj, open(manifest, "w"))
+        for f in glob.glob(os.path.join(kept, "collect", "*.npy")):
+            os.remove(f)
+        return run(["collect", os.path.join(kept, "source"), "--out", os.path.join(kept, "collect"), "--episodes", "4",
+                    "--task", "primary"])
+
+    def wrong_crc(cj, f):
+        cj["arrays"][f] ^= 1
+
+    r = recollect(lambda cj: wrong_crc(cj, "hidden.npy"))
+    check(r.returncode != 0 and "the regenerated hidden.npy has CRC" in r.stderr and "the source model or the code changed" in r.stderr,
+          "a dataset CRC mismatch passed: " + r.stderr[-300:])
     check(not os.path.exists(os.path.join(kept, "collect", "hidden.npy")), "a mismatching dataset was left behind")
+    # Made with other float kernels (another machine's build): hidden.npy's bits may differ
+    # within rounding (the moments agree) and the record stays as it was; a moment beyond
+    # rounding, or any other array's CRC, is refused.
+    def other_kernels(cj, edit=None):
+        cj["float_kernels"] = "other-isa"
+        wrong_crc(cj, "hidden.npy")
+        if edit:
+            edit(cj)
+
+    r = recollect(other_kernels)
+    written = open(manifest).read()
+    check(r.returncode == 0 and "within their rounding" in r.stdout and json.loads(written)["float_kernels"] == "other-isa"
+          and os.path.exists(os.path.join(kept, "collect", "hidden.npy")),
+          "a dataset within rounding of another build's was refused or its record rewritten: " + r.stdout[-300:] + r.stderr[-300:])
+
+    def shift_unit(cj):
+        cj["hidden_moments"]["sum"][3] += 1.0
+
+    r = recollect(lambda cj: other_kernels(cj, shift_unit))
+    check(r.returncode != 0 and "by more than their rounding: unit 3's sum" in r.stderr, "a moment beyond rounding passed: " + r.stderr[-300:])
+    r = recollect(lambda cj: other_kernels(cj, lambda c: wrong_crc(c, "action.npy")))
+    check(r.returncode != 0 and "action.npy" in r.stderr and "other-isa float kernels" in r.stderr
+          and not os.path.exists(os.path.join(kept, "collect", "hidden.npy")), "another build's decisions passed: " + r.stderr[-300:])
+    r = recollect(lambda cj: (other_kernels(cj), cj.pop("hidden_moments")))
+    check(r.returncode != 0 and "records no hidden_moments" in r.stderr, "a record without moments passed: " + r.stderr[-300:])
     # A report whose figures cannot be drawn says so and exits non-zero.
     r = subprocess.run([SLOWFEAT, "report", kept], capture_output=True, text=True,
                        env=dict(os.environ, SLOWFEAT_PYTHON="/bin/false"))

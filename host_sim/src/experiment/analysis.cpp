@@ -486,6 +486,7 @@ nlohmann::json analyze_root(const std::string& root, host::ProgressLine* progres
     const std::vector<uint8_t> blocked = npy_vector<uint8_t>(c + "path_blocked.npy", rows, 1);
     const std::vector<double> goal = npy_vector<double>(c + "goal.npy", rows, 2);
     a["collect"] = cj;
+    a["collect"].erase("hidden_moments");  // 2 x 512 numbers that only collect compares
     nlohmann::json corr;
     corr["full"] = {{"units", h}, {"table", correlation_table(hidden, rows, h, joints, dg, dob, blocked)}};
     for (const char* m : {"pca", "sfa", "incsfa"}) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "slowfeat/core/fpu.h"
+#include "slowfeat/experiment/hidden_moments.h"
 #include "slowfeat/experiment/policy.h"
 #include "slowfeat/experiment/seeds.h"
 #include "slowfeat/experiment/training_episodes.h"
@@ -14,6 +15,7 @@
 #include "slowfeat/host/files.h"
 #include "slowfeat/host/net_io.h"
 #include "slowfeat/host/npy.h"
+#include "slowfeat/nn/precision.h"
 #include "slowfeat/sim/config_sampler.h"
 #include "slowfeat/sim/env.h"
 
@@ -192,23 +194,59 @@ CollectSummary collect(const CollectSettings& s, RunDir& out, host::ProgressLine
   write_npy<double>(out.file("goal.npy"), {t, 2}, all.goal.data());
   write_npy<double>(out.file("obstacle.npy"), {t, 2}, all.obstacle.data());
   host::write_npy(out.file("reached.npy"), "|b1", {e}, reached_of.data(), e);
-  summary.rows = t;
-  summary.episodes = s.episodes;
-  summary.success_pct = 100.0 * reached / s.episodes;
   nlohmann::json crcs = nlohmann::json::object();
   for (const char* f : kCollectArrays) crcs[f] = host::file_crc32(out.file(f));
+  const HiddenMoments moments = hidden_moments(all.hidden.data(), t, h);
+  const std::string kernels = nn::float_kernels_isa();
   if (recorded.contains("arrays")) {
+    // The record's float kernels: a manifest written before it named them was made by these.
+    const std::string recorded_kernels = recorded.value("float_kernels", kernels);
     for (const char* f : kCollectArrays) {
       if (recorded["arrays"].value(f, 0u) == crcs[f].get<uint32_t>()) continue;
+      std::string why;
+      if (!recorded.contains("float_kernels")) {
+        why = "the source model, the code or the float kernels (this build's: " + kernels +
+              "; collect.json predates their record) changed since this dataset was made";
+      } else if (recorded_kernels == kernels) {
+        why = "the source model or the code changed since this dataset was made";
+      } else if (std::string(f) != "hidden.npy") {
+        why = "collect.json was made with " + recorded_kernels + " float kernels, this build's are " + kernels +
+              ": a near-tie of the source's Q-values decided differently changes every later row of its episode; a build "
+              "with " + recorded_kernels + " float kernels (cmake -DSLOWFEAT_NN_ARCH=..., docs/experiment.md) regenerates "
+              "it bit for bit";
+      } else if (!recorded.contains("hidden_moments")) {
+        why = "collect.json was made with " + recorded_kernels + " float kernels, this build's are " + kernels +
+              ", and it records no hidden_moments to compare them within rounding";
+      } else {
+        why = beyond_rounding(hidden_moments_from_json(recorded["hidden_moments"], out.file("collect.json")), moments, t);
+        if (why.empty()) {
+          summary.rounding_of = recorded_kernels;
+          continue;
+        }
+        why = "it differs from the record made with " + recorded_kernels + " float kernels by more than their rounding: " + why;
+      }
       std::error_code ec;
       for (const char* g : kCollectArrays) std::filesystem::remove(out.file(g), ec);
       throw std::runtime_error(out.path() + ": the regenerated " + f + " has CRC " + std::to_string(crcs[f].get<uint32_t>()) +
-                               ", collect.json records " + std::to_string(recorded["arrays"].value(f, 0u)) +
-                               ": the source model or the code changed since this dataset was made (arrays removed)");
+                               ", collect.json records " + std::to_string(recorded["arrays"].value(f, 0u)) + ": " + why +
+                               " (arrays removed)");
     }
   }
-  const nlohmann::json j = {{"rows", t},        {"episodes", e},           {"hidden_units", h},
-                            {"success_pct", summary.success_pct}, {"source_model", model}, {"arrays", crcs}};
+  summary.rows = t;
+  summary.episodes = s.episodes;
+  summary.success_pct = 100.0 * reached / s.episodes;
+  // A dataset equal to the record within rounding keeps the record: it names the bits the
+  // projections were fitted on, and a campaign's committed manifest does not change with the
+  // machine that regenerated its arrays.
+  if (!summary.rounding_of.empty()) return summary;
+  const nlohmann::json j = {{"rows", t},
+                            {"episodes", e},
+                            {"hidden_units", h},
+                            {"success_pct", summary.success_pct},
+                            {"source_model", model},
+                            {"arrays", crcs},
+                            {"float_kernels", kernels},
+                            {"hidden_moments", to_json(moments)}};
   host::write_text_atomic(out.file("collect.json"), j.dump(2) + "\n");
   return summary;
 }
