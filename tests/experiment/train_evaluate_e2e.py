@@ -135,6 +135,17 @@ check(png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 1000, "learning_curve.png i
 before = read(os.path.join(ref, "evaluation.json"))
 r = run(["evaluate", ref, "--validation-results", "2", "--test-results", "3", "--no-plot"])
 check(r.returncode == 0 and read(os.path.join(ref, "evaluation.json")) == before, "re-evaluation changed the results")
+# A checkpoint's cached results name the float kernels that computed them: results cached by a
+# build with other kernels (another machine's) are computed again, to the same file.
+cached = os.path.join(ref, "evaluation", "episode-000008.json")
+c = json.load(open(cached))
+check(c["key"]["float_kernels"] == ev["float_kernels"], "the cache key does not name the float kernels")
+c["key"]["float_kernels"] = "other-isa"
+json.dump(c, open(cached, "w"))
+r = run(["evaluate", ref, "--validation-results", "2", "--test-results", "3", "--no-plot"])
+check(r.returncode == 0 and read(os.path.join(ref, "evaluation.json")) == before
+      and json.load(open(cached))["key"]["float_kernels"] == ev["float_kernels"],
+      "results cached with other float kernels were used: " + r.stdout[-300:])
 # Runs side by side (tools/plot/compare_runs.py): a PNG; a malformed --run refused, nothing written.
 compare = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "plot", "compare_runs.py")
 side = os.path.join(WORK, "compare.png")

@@ -233,7 +233,12 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   for (const CheckpointFile& f : files) {
     char name[64];
     std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", f.episode);
-    const nlohmann::json key = {{"settings", settings_json(settings)}, {"sets", sets_key}, {"model_id", host::file_content_id(f.path)}};
+    // A float checkpoint's results are those of the kernels that computed them (run.json's
+    // float_kernels): a run directory carried to a machine with others recomputes them.
+    const nlohmann::json key = {{"settings", settings_json(settings)},
+                                {"sets", sets_key},
+                                {"model_id", host::file_content_id(f.path)},
+                                {"float_kernels", nn::float_kernels_isa()}};
     PolicyResults r;
     if (!load_cached(dir.file(name), key, &r)) {
       std::unique_ptr<BatchPolicy> policy = make_policy(f);

@@ -6,8 +6,9 @@
 // scripted) are evaluated on the same sets with the same seeds.
 //
 // Results are cached per checkpoint under RUN_DIR/evaluation/, keyed by the checkpoint's
-// bytes and the protocol settings, so evaluating a run again after more checkpoints exist
-// only evaluates the new ones.
+// bytes, the protocol settings and the build's float kernels (nn/precision.h), so evaluating a
+// run again after more checkpoints exist only evaluates the new ones, and a run evaluated on a
+// machine with other float kernels is evaluated anew.
 #pragma once
 
 #include <cstdint>
