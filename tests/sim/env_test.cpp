@@ -198,9 +198,9 @@ TEST(Env, FrameHashSequenceIsTheSameOnEveryRun) {
 TEST(Env, InfoCarriesJointAnglesOfTheTip) {
   Env env;
   const ResetResult r = env.reset(corridor_config(), 0);
-  const ArmFrames f = ur10_forward(r.info.joints);
-  EXPECT_NEAR(f.origin[6].x + kBaseX, r.info.tip.x, 1e-9);
-  EXPECT_NEAR(f.origin[6].y + kBaseY, r.info.tip.y, 1e-9);
+  const Vec2 tip = ur10_tip(r.info.joints);
+  EXPECT_NEAR(tip.x, r.info.tip.x, 1e-9);
+  EXPECT_NEAR(tip.y, r.info.tip.y, 1e-9);
   EXPECT_NEAR(r.info.d_tip_obstacle, std::hypot(0.30, 0.15), 1e-6);
   EXPECT_NEAR(r.info.clearance, std::hypot(0.30 - 0.15, 0.11) - kTipRadius, 1e-5);
 }

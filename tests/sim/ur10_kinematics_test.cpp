@@ -34,6 +34,8 @@ TEST(Ur10Kinematics, ForwardOfInverseIsIdentityOverDenseTableGrid) {
       JointAngles q;
       ASSERT_TRUE(ur10_inverse_tool_down(tip, &q).is_ok()) << tip.x << " " << tip.y;
       const Point3 p = flange_in_table(q);
+      const Vec2 on_table = ur10_tip(q);
+      ASSERT_TRUE(on_table.x == p.x && on_table.y == p.y) << "ur10_tip is not the flange on the table";
       worst = std::fmax(worst, std::fabs(p.x - tip.x) + std::fabs(p.y - tip.y) +
                                    std::fabs(p.z - kFlangeHeight));
       const ArmFrames f = ur10_forward(q);

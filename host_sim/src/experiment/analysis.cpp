@@ -176,8 +176,7 @@ std::vector<int32_t> dataset_tip_visits(const std::vector<double>& joints, const
   for (size_t t = 0; t < rows; ++t) {
     sim::JointAngles q;
     for (int j = 0; j < 6; ++j) q[static_cast<size_t>(j)] = joints[t * 6 + static_cast<size_t>(j)];
-    const sim::Point3 f = sim::ur10_forward(q).origin[6];
-    const sim::Vec2 tip{f.x + sim::kBaseX, f.y + sim::kBaseY};
+    const sim::Vec2 tip = sim::ur10_tip(q);
     const double d = sim::distance(tip, sim::Vec2{goal[t * 2], goal[t * 2 + 1]});
     if (std::fabs(d - d_tip_goal[t]) > 1e-6)
       throw std::runtime_error("collect/: row " + std::to_string(t) + ": the joints' tip is " + std::to_string(d) +

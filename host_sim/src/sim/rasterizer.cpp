@@ -142,7 +142,7 @@ void fill_polygons(Frame* frame, const ConvexPolygon* polygons, int count, Rgb c
 
 void draw_arm(Frame* frame, const JointAngles& q) {
   const ArmFrames f = ur10_forward(q);
-  auto at = [&](size_t i) { return Vec2{f.origin[i].x + kBaseX, f.origin[i].y + kBaseY}; };
+  auto at = [&](size_t i) { return table_xy(f.origin[i]); };
   // Lowest links first (painter's order by height): the wrist links at flange level, then
   // the forearm and the upper arm, which rise to the elbow.
   fill_capsule(frame, at(4), at(5), ArmLinkRadii::kWrist, colours::kArm);

@@ -112,6 +112,10 @@ ArmFrames ur10_forward(const JointAngles& q) {
 
 Point3 flange_target(Vec2 tip) { return {tip.x - kBaseX, tip.y - kBaseY, kFlangeHeight}; }
 
+Vec2 table_xy(const Point3& p) { return {p.x + kBaseX, p.y + kBaseY}; }
+
+Vec2 ur10_tip(const JointAngles& q) { return table_xy(ur10_forward(q).origin[6]); }
+
 namespace {
 
 // The IK up to theta3: everything the reach margins and the full solution share.

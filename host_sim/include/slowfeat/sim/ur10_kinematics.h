@@ -52,6 +52,11 @@ ArmFrames ur10_forward(const JointAngles& q);
 
 // Flange position of the tool-down pose for a tip at `tip` (table frame), in the base frame.
 Point3 flange_target(Vec2 tip);
+// Where a base-frame point lies on the table (table-frame x, y): the inverse of flange_target's
+// offset.
+Vec2 table_xy(const Point3& p);
+// The tip on the table for joint angles `q` (the flange's origin, as the twin places its tip).
+Vec2 ur10_tip(const JointAngles& q);
 
 // Joint angles putting the flange above `tip` (table frame) at kFlangeHeight with the tool
 // pointing down, on the fixed branch. kUnreachable when the point is outside the reachable
