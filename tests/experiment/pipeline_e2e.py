@@ -205,6 +205,20 @@ try:
           "the kept root's finished jobs were not skipped: " + r.stdout[-400:])
     check(open(os.path.join(kept, "report.md")).read().replace(kept, "ROOT") == report_a,
           "report.md of the kept root differs from the original's")
+    # A partial grid (a campaign between sessions: here one of two planned seeds per cell) is
+    # reported as partial, and the SFA-vs-full verdict names the seeds it lacks.
+    partial = os.path.join(WORK, "partial")
+    shutil.copytree(kept, partial, ignore=shutil.ignore_patterns(".lock"))
+    aj = json.load(open(os.path.join(partial, "analysis", "analysis.json")))
+    aj["profile"]["grid"]["seeds"] = 2
+    json.dump(aj, open(os.path.join(partial, "analysis", "analysis.json"), "w"))
+    r = run(["report", partial])
+    text = open(os.path.join(partial, "report.md")).read()
+    check(r.returncode == 0 and "finished so far: 1 per cell; the grid is partial" in text and "(1 of 2 seeds; success" in text
+          and "1 / 1 seeds: too few for the per-seed test, no ranking" in text,
+          "a partial grid's report does not say so: " + r.stderr[-300:] + text[:1500])
+    check("1 of 2 seeds" not in report_a and "too few for the per-seed test" in report_a,
+          "the finished grid's report calls itself partial")
     got = results_of(kept)
     check(got["collect/hidden.npy"] == reference["collect/hidden.npy"], "the regenerated dataset differs")
     # A changed dataset recipe is caught: a wrong recorded CRC makes collect refuse.

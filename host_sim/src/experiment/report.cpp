@@ -213,6 +213,14 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   for (const nlohmann::json& r : runs) nset.insert(r["N"].get<uint32_t>());
   const std::vector<uint32_t> configs(nset.begin(), nset.end());
   const nlohmann::json stats = transfer_statistics(runs, modes, configs);
+  // Seeds finished in the fullest and emptiest cell (a campaign's partial grid has fewer).
+  uint32_t seeds_least = profile.seeds, seeds_most = 0;
+  for (const auto& [n, cell] : stats.items())
+    for (const auto& [m, c] : cell["modes"].items()) {
+      seeds_least = std::min(seeds_least, c["seeds"].get<uint32_t>());
+      seeds_most = std::max(seeds_most, c["seeds"].get<uint32_t>());
+    }
+  if (seeds_most == 0) seeds_least = 0;
   host::make_directories(out_root + "/analysis");
   nlohmann::json sj = {{"format", "slowfeat.statistics"}, {"version", 1}, {"roots", roots},
                        {"modes", modes},  {"configs", configs},          {"transfer", stats},
@@ -253,7 +261,11 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
      << profile.target.evaluation.test_configs << " unseen configurations at the best of every "
      << profile.target.checkpoint_every << "-episode checkpoint by " << profile.target.evaluation.validation_results
      << " validation results (epsilon " << fmt(profile.target.dqn.eval_epsilon, 2) << "); k = " << profile.k
-     << " transferred PCA / SFA / IncSFA features; seeds per cell: " << profile.seeds << ".\n\n";
+     << " transferred PCA / SFA / IncSFA features; seeds per cell: " << profile.seeds;
+  if (seeds_least < profile.seeds)
+    md << " (finished so far: " << seeds_least << (seeds_most > seeds_least ? "-" + std::to_string(seeds_most) : std::string())
+       << " per cell; the grid is partial, the tables say how many seeds each cell holds)";
+  md << ".\n\n";
   for (const std::string& w : outcome.warnings) md << "> warning: " << w << "\n\n";
 
   md << "## Transfer performance (the paper's main figure)\n\n";
@@ -272,7 +284,9 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
         md << " — |";
         continue;
       }
-      md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>()) << " (success "
+      const uint32_t k = c[m]["seeds"].get<uint32_t>();
+      md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>()) << " ("
+         << (k < profile.seeds ? std::to_string(k) + " of " + std::to_string(profile.seeds) + " seeds; " : std::string()) << "success "
          << fmt(c[m]["success_mean"].get<double>()) << ", blocked " << fmt(c[m]["path_blocked_mean"].get<double>())
          << " / free " << fmt(c[m]["path_free_mean"].get<double>()) << ") |";
     }
@@ -434,14 +448,30 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
     const nlohmann::json& c = stats[std::to_string(n)]["modes"];
     if (!c.contains("sfa") || !c.contains("full")) continue;
     const double d = c["sfa"]["path_mean"].get<double>() - c["full"]["path_mean"].get<double>();
-    double p = NAN;
+    const nlohmann::json* pooled = nullptr;
+    const nlohmann::json* by_seed = nullptr;
     for (const nlohmann::json& t : stats[std::to_string(n)]["welch"])
-      if ((t["a"] == "full" && t["b"] == "sfa") || (t["a"] == "sfa" && t["b"] == "full"))
-        if (t.contains("pooled")) p = t["pooled"]["p"].get<double>();
+      if ((t["a"] == "full" && t["b"] == "sfa") || (t["a"] == "sfa" && t["b"] == "full")) {
+        if (t.contains("pooled")) pooled = &t["pooled"];
+        if (t.contains("seeds")) by_seed = &t["seeds"];
+      }
+    const uint32_t ks = c["sfa"]["seeds"].get<uint32_t>(), kf = c["full"]["seeds"].get<uint32_t>();
     std::string s = "at N = " + std::to_string(n) + " SFA " + (d >= 0 ? "beats" : "trails") + " full transfer by " +
-                    fmt(std::fabs(d)) + " points (p = " + fmt_p(p) + (p < 0.05 ? ", significant" : ", not significant") + ")";
+                    fmt(std::fabs(d)) + " points";
+    if (pooled) s += " (pooled results p = " + fmt_p((*pooled)["p"].get<double>()) + ", Holm " + fmt_p((*pooled)["p_holm"].get<double>());
+    // The verdict rests on the training runs (seeds), not on the results of one run: with one
+    // seed a side the pooled test sees only one run's spread.
+    if (by_seed) {
+      const double ph = (*by_seed)["p_holm"].get<double>();
+      s += std::string(pooled ? "; " : " (") + "per-seed means p = " + fmt_p((*by_seed)["p"].get<double>()) + ", Holm " +
+           fmt_p(ph) + " over " + std::to_string(ks) + " / " + std::to_string(kf) + " seeds: " +
+           (ph < 0.05 ? "significant" : "not significant") + ")";
+    } else {
+      s += std::string(pooled ? "; " : " (") + std::to_string(ks) + " / " + std::to_string(kf) +
+           " seeds: too few for the per-seed test, no ranking)";
+    }
     if (kPaperSfaVsFullP.count(n)) s += " where the paper found SFA ahead with p = " + fmt_p(kPaperSfaVsFullP.at(n));
-    claims.push_back(s + (d >= 0 ? " (agrees in direction)" : " (disagrees)"));
+    claims.push_back(s + (d >= 0 ? " (agrees in direction)" : " (disagrees in direction)"));
   }
   for (uint32_t n : configs) {
     const nlohmann::json& c = stats[std::to_string(n)]["modes"];
@@ -457,8 +487,9 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "From the tables above, generated with the numbers: ";
   for (size_t i = 0; i < claims.size(); ++i) md << (i ? "; " : "") << claims[i];
   md << ". The paper reports SFA ahead of full, PCA and no transfer at 50-200 configurations with the advantage "
-        "fading at 200; compare the direction and size of each difference above, and the seeds column: with "
-     << profile.seeds << " training seed(s) per cell, differences smaller than the spread between seeds are not "
+        "fading at 200; compare the direction and size of each difference above: with "
+     << (seeds_least == seeds_most ? std::to_string(seeds_least) : std::to_string(seeds_least) + "-" + std::to_string(seeds_most))
+     << " training seed(s) per cell, differences smaller than the spread between seeds are not "
         "evidence either way. The twin is not the paper's CoppeliaSim scene (docs/twin.md), joint 5 does not move "
         "here, and our source policy's quality (section above) bounds what its features can transfer.\n\n";
   md << "## Reproduce\n\n```sh\nslowfeat run --profile " << profile.name << " --out RUN_ROOT   # resumable\n"
