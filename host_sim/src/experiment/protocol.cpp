@@ -234,7 +234,9 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
     char name[64];
     std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", f.episode);
     // A float checkpoint's results are those of the kernels that computed them (run.json's
-    // float_kernels): a run directory carried to a machine with others recomputes them.
+    // float_kernels): a run directory carried to a machine with others recomputes them. The
+    // factory does not say whether a checkpoint is float, so a controller run (int8 backbone,
+    // fixed-order learner: the same bits everywhere) is evaluated anew too, at minutes' cost.
     const nlohmann::json key = {{"settings", settings_json(settings)},
                                 {"sets", sets_key},
                                 {"model_id", host::file_content_id(f.path)},

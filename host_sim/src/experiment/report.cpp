@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -213,8 +214,9 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   for (const nlohmann::json& r : runs) nset.insert(r["N"].get<uint32_t>());
   const std::vector<uint32_t> configs(nset.begin(), nset.end());
   const nlohmann::json stats = transfer_statistics(runs, modes, configs);
-  // Seeds finished in the fullest and emptiest cell (a campaign's partial grid has fewer).
-  uint32_t seeds_least = profile.seeds, seeds_most = 0;
+  // Seeds finished in the fullest and emptiest cell (a campaign's partial grid has fewer than
+  // planned; roots merged from several machines may have more).
+  uint32_t seeds_least = UINT32_MAX, seeds_most = 0;
   for (const auto& [n, cell] : stats.items())
     for (const auto& [m, c] : cell["modes"].items()) {
       seeds_least = std::min(seeds_least, c["seeds"].get<uint32_t>());
