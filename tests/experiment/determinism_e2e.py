@@ -23,7 +23,8 @@ RUN = ["run", "--profile", "quick", "--config", PROFILE, "--jobs", "2"]
 #   run.json: created_utc           when the directory was created;
 #   episodes.csv: wall_s (column)   seconds since the run started, per episode;
 #   train_summary.json: train_wall_s, env_steps_per_s   the run's duration and speed;
-#   features/*/fit.json: fit_seconds                    how long the fit took.
+#   features/*/fit.json: fit_seconds                    how long the fit took;
+#   jobs/*.done: the seconds after "done"               how long the job took (the ETA's sample).
 SKIPPED_FILES = {".lock"}
 SKIPPED_DIRS = {"logs"}
 WALL_CLOCK_KEYS = {"run.json": ["created_utc"], "train_summary.json": ["train_wall_s", "env_steps_per_s"],
@@ -44,6 +45,9 @@ def normalised(path):
             check(k in j, f"{path}: no {k} (the exclusion list is stale)")
             del j[k]
         return json.dumps(j, sort_keys=True).encode()
+    if name.endswith(".done") and os.path.basename(os.path.dirname(path)) == "jobs":
+        check(data.startswith(b"done"), f"{path}: not a job marker")
+        return b"done"
     if name == "episodes.csv":
         lines = data.decode().splitlines()
         check(lines[0].endswith(",wall_s"), f"{path}: the last column is not wall_s")

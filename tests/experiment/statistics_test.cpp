@@ -135,6 +135,12 @@ TEST(Plan, JobsFollowTheirDependencies) {
   EXPECT_NE(line.find("--projection /root/features/pca"), std::string::npos) << line;
   EXPECT_NE(line.find("--out /root/targets/pca-N100-s1"), std::string::npos) << line;
   EXPECT_NE(line.find("--config /root/settings/target.json"), std::string::npos) << line;
+  // The ETA's priors share a unit (a training episode): the paper's evaluation of a target run
+  // (4 checkpoints x 20 results x 100 configurations) is priced at a quarter of its training,
+  // as measured, not at a thousandth (a first evaluation estimated the grid's train jobs at
+  // 41 h each).
+  EXPECT_DOUBLE_EQ(by_id["train-sfa-N50-s1"]->cost, 2000.0);
+  EXPECT_DOUBLE_EQ(by_id["evaluate-sfa-N50-s1"]->cost, 500.0);
 }
 
 TEST(Plan, TheNamedProfilesTransferFromTheShippedSource) {

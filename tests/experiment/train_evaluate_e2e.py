@@ -142,10 +142,16 @@ c = json.load(open(cached))
 check(c["key"]["float_kernels"] == ev["float_kernels"], "the cache key does not name the float kernels")
 c["key"]["float_kernels"] = "other-isa"
 json.dump(c, open(cached, "w"))
-r = run(["evaluate", ref, "--validation-results", "2", "--test-results", "3", "--no-plot"])
+r = run(["evaluate", ref, "--validation-results", "2", "--test-results", "3", "--no-plot"],
+        env=dict(os.environ, SLOWFEAT_PROGRESS_INTERVAL="0"))
 check(r.returncode == 0 and read(os.path.join(ref, "evaluation.json")) == before
       and json.load(open(cached))["key"]["float_kernels"] == ev["float_kernels"],
       "results cached with other float kernels were used: " + r.stdout[-300:])
+# Its progress counts the checkpoints to compute (one of three) and estimates what is left.
+out = r.stdout + r.stderr
+check("evaluate episode 8 (checkpoint 1 of 1): result 1/5  ETA " in out
+      and "evaluate episode 8 (checkpoint 1 of 1): result 5/5  ETA 0s" in out
+      and "evaluate episode 4" not in out, "the re-evaluation's progress: " + out[-600:])
 # Runs side by side (tools/plot/compare_runs.py): a PNG; a malformed --run refused, nothing written.
 compare = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "plot", "compare_runs.py")
 side = os.path.join(WORK, "compare.png")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <system_error>
 
@@ -49,10 +50,31 @@ void JobEta::add_sample(const Job& job, double seconds) {
   all_.add(seconds, job.cost);
 }
 
-double JobEta::remaining_s(const std::vector<std::pair<const Job*, double>>& left) const {
-  if (all_.n == 0) return -1.0;
+std::string job_marker_text(double seconds, bool resumed) {
+  if (resumed) return "done\n";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "done %.1f\n", seconds);
+  return buf;
+}
+
+double job_marker_seconds(const std::string& text) {
+  double s = -1.0;
+  char end = 0;
+  // "done <seconds>" and nothing after but the newline.
+  if (std::sscanf(text.c_str(), "done %lf%c", &s, &end) < 1 || (end != 0 && end != '\n') || !(s >= 0.0)) return -1.0;
+  return s;
+}
+
+double JobEta::remaining_s(const std::vector<JobLeft>& left) const {
   double total = 0.0;
-  for (const auto& [job, elapsed] : left) {
+  for (const JobLeft& l : left) {
+    if (l.reported_left_s >= 0.0) {
+      total += l.reported_left_s;
+      continue;
+    }
+    if (all_.n == 0) return -1.0;
+    const Job* job = l.job;
+    const double elapsed = l.elapsed_s;
     const auto c = by_class_.find(job_class(job->id));
     const auto k = by_kind_.find(job->kind);
     const Mean& per_cost = k != by_kind_.end() ? k->second : all_;

@@ -94,14 +94,26 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
   std::set<std::string> started;
   JobEta timing;
   host::ProgressLine status(out, o.status_interval_s);
+  // The samples of earlier invocations on this root: their markers' times.
+  for (const Job& j : jobs) {
+    if (!done.count(j.id)) continue;
+    std::ifstream m(marker(j));
+    const std::string text((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+    const double s = job_marker_seconds(text);
+    if (s >= 0.0) timing.add_sample(j, s);
+  }
   auto eta = [&]() -> std::string {
-    std::vector<std::pair<const Job*, double>> left;
+    std::vector<JobLeft> left;
     for (const Job& j : jobs) {
       if (done.count(j.id) || failed.count(j.id)) continue;
-      double elapsed = 0.0;
+      JobLeft l;
+      l.job = &j;
       for (const Running& r : running)
-        if (r.job == &j) elapsed = std::chrono::duration<double>(Clock::now() - r.started).count();
-      left.emplace_back(&j, elapsed);
+        if (r.job == &j) {
+          l.elapsed_s = std::chrono::duration<double>(Clock::now() - r.started).count();
+          l.reported_left_s = host::progress_line_eta_s(last_line(root + "/logs/" + j.id + ".log"));
+        }
+      left.push_back(l);
     }
     const double s = timing.remaining_s(left);
     return s < 0.0 ? "?" : host::format_duration(s / std::max(1u, o.jobs));
@@ -115,7 +127,7 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
     for (const Running& r : running) {
       const double s = std::chrono::duration<double>(Clock::now() - r.started).count();
       std::string line = last_line(root + "/logs/" + r.job->id + ".log");
-      if (line.size() > 110) line = line.substr(0, 110);
+      if (line.size() > 150) line = line.substr(0, 150);
       text += "\n  " + r.job->id + " (" + host::format_duration(s) + "): " + line;
     }
     status.update_block(text, force);
@@ -169,7 +181,7 @@ RunnerResult run_jobs(const std::vector<Job>& jobs, const std::string& root, con
       const double secs = std::chrono::duration<double>(Clock::now() - running[i].started).count();
       const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
       if (ok) {
-        host::write_text_atomic(marker(j), "done\n");
+        host::write_text_atomic(marker(j), job_marker_text(secs, running[i].resumed));
         done.insert(j.id);
         if (!running[i].resumed) timing.add_sample(j, secs);
         ++result.done;

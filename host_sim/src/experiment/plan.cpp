@@ -35,6 +35,17 @@ std::string target_name(const std::string& mode, uint32_t n, uint32_t seed) {
   return mode + "-N" + std::to_string(n) + "-s" + std::to_string(seed);
 }
 
+// The ETA's prior for evaluating a run of `c`, in the train jobs' unit (one training episode):
+// the episodes the protocol plays (every checkpoint's results on both sets), at 1/16 of a
+// training episode each. Measured on the paper profile: a 2,000-episode target run takes
+// 35-40 min and its evaluation (4 checkpoints x 20 results x 100 configurations) 8-12 min on
+// an AVX-512 host, 72-90 and 15-20 min on an AVX2 one: 1/16-1/19 of a training episode.
+double evaluation_cost(const TrainConfig& c) {
+  const EvaluationSettings& e = c.evaluation;
+  const double checkpoints = c.checkpoint_every ? std::max(1u, c.episodes / c.checkpoint_every) : 1.0;
+  return checkpoints * (e.validation_results * e.validation_configs + e.test_results * e.test_configs) / 16.0;
+}
+
 std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) {
   std::vector<Job> jobs;
   auto add = [&](Job j) { jobs.push_back(std::move(j)); };
@@ -46,7 +57,7 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
   if (!trained_source) {
     add({"train-source", "train", {"train", "--config", root + "/settings/source.json", "--out", src}, {}, src,
          static_cast<double>(p.source.episodes), {src + "/train_summary.json"}});
-    add({"evaluate-source", "evaluate", {"evaluate", src}, {"train-source"}, src, 20.0, {src + "/evaluation.json"}});
+    add({"evaluate-source", "evaluate", {"evaluate", src}, {"train-source"}, src, evaluation_cost(p.source), {src + "/evaluation.json"}});
   }
   add({"collect", "collect",
        {"collect", src, "--out", coll, "--episodes", std::to_string(p.collect_episodes), "--task", p.source.task},
@@ -81,7 +92,7 @@ std::vector<Job> plan_jobs(const ExperimentProfile& p, const std::string& root) 
         }
         t.args.insert(t.args.end(), {"--out", dir});
         add(t);
-        add({"evaluate-" + name, "evaluate", {"evaluate", dir, "--no-plot"}, {"train-" + name}, dir, 10.0,
+        add({"evaluate-" + name, "evaluate", {"evaluate", dir, "--no-plot"}, {"train-" + name}, dir, evaluation_cost(p.target),
              {dir + "/evaluation.json"}});
         evaluations.push_back("evaluate-" + name);
       }

@@ -45,6 +45,12 @@ bool load_cached(const std::string& path, const nlohmann::json& key, PolicyResul
   }
 }
 
+std::string cached_name(uint32_t episode) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", episode);
+  return name;
+}
+
 void store_cached(const std::string& path, const nlohmann::json& key, const PolicyResults& r) {
   host::write_text_atomic(path, nlohmann::json{{"key", key}, {"results", to_json(r)}}.dump(1) + "\n");
 }
@@ -59,18 +65,31 @@ std::string tools_dir() {
 uint64_t validation_seed(const ProtocolSettings& s, uint32_t r) { return derive_seed(s.seed, Purpose::kValidation, r); }
 uint64_t test_seed(const ProtocolSettings& s, uint32_t r) { return derive_seed(s.seed, Purpose::kTest, r); }
 
+EvaluationMeter::EvaluationMeter(uint32_t results_total)
+    : total_(results_total), started_(std::chrono::steady_clock::now()) {}
+
+void EvaluationMeter::add_result() { ++done_; }
+
+std::string EvaluationMeter::eta() const {
+  if (done_ == 0) return "?";
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  return host::format_duration(s / done_ * (total_ > done_ ? total_ - done_ : 0));
+}
+
 PolicyResults evaluate_policy(BatchPolicy& policy, const std::vector<sim::Config>& validation,
                               const std::vector<sim::Config>& test, const ProtocolSettings& settings,
-                              host::ProgressLine* progress, const std::string& label) {
+                              host::ProgressLine* progress, const std::string& label, EvaluationMeter* meter) {
   PolicyResults out;
   out.policy = policy.name();
   const uint32_t total = settings.validation_results + settings.test_results;
   uint32_t done = 0;
   auto step = [&] {
     ++done;
+    if (meter) meter->add_result();
     if (progress) {
-      char line[160];
-      std::snprintf(line, sizeof(line), "evaluate %s: result %u/%u", label.c_str(), done, total);
+      char line[200];
+      std::snprintf(line, sizeof(line), "evaluate %s: result %u/%u%s%s", label.c_str(), done, total,
+                    meter ? "  ETA " : "", meter ? meter->eta().c_str() : "");
       progress->update(line);
     }
   };
@@ -230,25 +249,30 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
   const nlohmann::json sets_key = {{"validation", configs_crc(validation)}, {"test", configs_crc(test)}};
 
   RunEvaluation ev;
-  for (const CheckpointFile& f : files) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", f.episode);
+  ev.checkpoints.resize(files.size());
+  std::vector<size_t> to_do;  // the checkpoints without valid cached results
+  std::vector<nlohmann::json> keys;
+  for (size_t i = 0; i < files.size(); ++i) {
     // A float checkpoint's results are those of the kernels that computed them (run.json's
     // float_kernels): a run directory carried to a machine with others recomputes them. The
     // factory does not say whether a checkpoint is float, so a controller run (int8 backbone,
     // fixed-order learner: the same bits everywhere) is evaluated anew too, at minutes' cost.
-    const nlohmann::json key = {{"settings", settings_json(settings)},
-                                {"sets", sets_key},
-                                {"model_id", host::file_content_id(f.path)},
-                                {"float_kernels", nn::float_kernels_isa()}};
-    PolicyResults r;
-    if (!load_cached(dir.file(name), key, &r)) {
-      std::unique_ptr<BatchPolicy> policy = make_policy(f);
-      r = evaluate_policy(*policy, validation, test, settings, progress, "episode " + std::to_string(f.episode));
-      r.episode = f.episode;
-      store_cached(dir.file(name), key, r);
-    }
-    ev.checkpoints.push_back(r);
+    keys.push_back({{"settings", settings_json(settings)},
+                    {"sets", sets_key},
+                    {"model_id", host::file_content_id(files[i].path)},
+                    {"float_kernels", nn::float_kernels_isa()}});
+    if (!load_cached(dir.file(cached_name(files[i].episode)), keys[i], &ev.checkpoints[i])) to_do.push_back(i);
+  }
+  EvaluationMeter meter(static_cast<uint32_t>(to_do.size()) * (settings.validation_results + settings.test_results));
+  for (size_t n = 0; n < to_do.size(); ++n) {
+    const CheckpointFile& f = files[to_do[n]];
+    std::unique_ptr<BatchPolicy> policy = make_policy(f);
+    const std::string label = "episode " + std::to_string(f.episode) + " (checkpoint " + std::to_string(n + 1) +
+                              " of " + std::to_string(to_do.size()) + ")";
+    PolicyResults& r = ev.checkpoints[to_do[n]];
+    r = evaluate_policy(*policy, validation, test, settings, progress, label, &meter);
+    r.episode = f.episode;
+    store_cached(dir.file(cached_name(f.episode)), keys[to_do[n]], r);
   }
   for (int which = 0; which < 2; ++which) {
     RandomPolicy random;

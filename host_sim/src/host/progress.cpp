@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 namespace sf {
 namespace host {
@@ -81,6 +83,30 @@ std::string format_duration(double seconds) {
   else
     std::snprintf(buf, sizeof(buf), "%lds", s);
   return buf;
+}
+
+double parse_duration(const std::string& text) {
+  // Pairs of <digits><unit> in format_duration's order: h, m, s; at least one.
+  double total = 0.0;
+  size_t i = 0;
+  int pairs = 0;
+  const char* units = "hms";
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
+    long v = 0;
+    for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); ++i) v = v * 10 + (text[i] - '0');
+    const char* u = i < text.size() ? std::strchr(units, text[i]) : nullptr;
+    if (!u || *u == '\0') return -1.0;
+    total += static_cast<double>(v) * (*u == 'h' ? 3600 : *u == 'm' ? 60 : 1);
+    units = u + 1;  // the next unit is a smaller one
+    ++i;
+    ++pairs;
+  }
+  return pairs ? total : -1.0;
+}
+
+double progress_line_eta_s(const std::string& line) {
+  const size_t at = line.rfind("ETA ");
+  return at == std::string::npos ? -1.0 : parse_duration(line.substr(at + 4));
 }
 
 }  // namespace host

@@ -28,7 +28,7 @@ struct Job {
   std::vector<std::string> args;   // arguments of the slowfeat program (no program name)
   std::vector<std::string> deps;   // ids of jobs that must finish first
   std::string dir;                 // the directory the job writes (for progress and resume)
-  double cost = 1.0;               // relative work (train: episodes), the ETA's prior (job_eta.h)
+  double cost = 1.0;               // relative work in training episodes, the ETA's prior (job_eta.h)
   // Files whose presence means the job has finished even without its marker (a root whose
   // small result files were kept, e.g. committed, without checkpoints or jobs/*.done).
   std::vector<std::string> results;

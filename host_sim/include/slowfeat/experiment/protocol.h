@@ -11,6 +11,7 @@
 // machine with other float kernels is evaluated anew.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -44,9 +45,25 @@ struct PolicyResults {
 uint64_t validation_seed(const ProtocolSettings& s, uint32_t r);
 uint64_t test_seed(const ProtocolSettings& s, uint32_t r);
 
+// How far an evaluation of several policies has come, for its progress line's ETA: results
+// computed of the results to compute (every result of one network takes about as long).
+class EvaluationMeter {
+ public:
+  explicit EvaluationMeter(uint32_t results_total);
+  void add_result();
+  // "4m05s" at the mean time per result so far; "?" before the first.
+  std::string eta() const;
+
+ private:
+  uint32_t total_, done_ = 0;
+  std::chrono::steady_clock::time_point started_;
+};
+
+// `meter` (optional) counts the results and puts its ETA on the progress line.
 PolicyResults evaluate_policy(BatchPolicy& policy, const std::vector<sim::Config>& validation,
                               const std::vector<sim::Config>& test, const ProtocolSettings& settings,
-                              host::ProgressLine* progress = nullptr, const std::string& label = "");
+                              host::ProgressLine* progress = nullptr, const std::string& label = "",
+                              EvaluationMeter* meter = nullptr);
 
 // Mean and sample standard deviation of one metric over results.
 struct Stat {

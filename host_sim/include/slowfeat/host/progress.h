@@ -39,5 +39,13 @@ class ProgressLine {
 // "1h02m", "4m05s", "12s".
 std::string format_duration(double seconds);
 
+// The seconds of a format_duration text ("1h02m" -> 3720), read from the start of `text`;
+// negative when it does not start with one ("?", "", "3 m").
+double parse_duration(const std::string& text);
+
+// The seconds a progress line's last "ETA <duration>" gives; negative when it has none (or
+// "ETA ?"). The job runner reads its jobs' own estimates from their logs with it.
+double progress_line_eta_s(const std::string& line);
+
 }  // namespace host
 }  // namespace sf
