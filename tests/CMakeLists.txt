@@ -15,7 +15,7 @@ function(slowfeat_test name)
 endfunction()
 
 slowfeat_test(core_test
-  SOURCES firmware_core/selftest_host_test.cpp firmware_core/core/blob_test.cpp
+  SOURCES firmware_core/selftest_host_test.cpp firmware_core/core/blob_test.cpp firmware_core/core/crc32_test.cpp
           firmware_core/core/rng_test.cpp firmware_core/core/arena_test.cpp
   LIBS firmware_core firmware_selftest)
 slowfeat_test(no_heap_test SOURCES firmware_core/no_heap_test.cpp LIBS firmware_core slowfeat_alloc_counter)
