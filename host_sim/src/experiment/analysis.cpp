@@ -85,9 +85,7 @@ nlohmann::json transfer_runs(const std::string& root, nlohmann::json* reference)
     if (!dir.has_manifest() || !dir.exists("evaluation.json")) continue;
     const nlohmann::json m = dir.read_manifest(), ev = read_json_file(dir.file("evaluation.json"));
     const nlohmann::json& c = m["config"];
-    char best[64];
-    std::snprintf(best, sizeof(best), "evaluation/episode-%06u.json", ev["best_episode"].get<unsigned>());
-    nlohmann::json r = results_json(cached_results(dir.file(best)));
+    nlohmann::json r = results_json(cached_results(dir.file(RunDir::evaluation_name(ev["best_episode"].get<uint32_t>()))));
     r["dir"] = "targets/" + d.filename().string();
     r["mode"] = c["transfer"]["mode"];
     r["N"] = c["configs"];

@@ -42,7 +42,8 @@ std::string target_name(const std::string& mode, uint32_t n, uint32_t seed) {
 // an AVX-512 host, 72-90 and 15-20 min on an AVX2 one: 1/16-1/19 of a training episode.
 double evaluation_cost(const TrainConfig& c) {
   const EvaluationSettings& e = c.evaluation;
-  const double checkpoints = c.checkpoint_every ? std::max(1u, c.episodes / c.checkpoint_every) : 1.0;
+  // Every checkpoint_every episodes and at the last one (trainer.cpp).
+  const double checkpoints = c.checkpoint_every ? (c.episodes + c.checkpoint_every - 1) / c.checkpoint_every : 1.0;
   return checkpoints * (e.validation_results * e.validation_configs + e.test_results * e.test_configs) / 16.0;
 }
 

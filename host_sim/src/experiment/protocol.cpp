@@ -45,12 +45,6 @@ bool load_cached(const std::string& path, const nlohmann::json& key, PolicyResul
   }
 }
 
-std::string cached_name(uint32_t episode) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "evaluation/episode-%06u.json", episode);
-  return name;
-}
-
 void store_cached(const std::string& path, const nlohmann::json& key, const PolicyResults& r) {
   host::write_text_atomic(path, nlohmann::json{{"key", key}, {"results", to_json(r)}}.dump(1) + "\n");
 }
@@ -261,7 +255,7 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
                     {"sets", sets_key},
                     {"model_id", host::file_content_id(files[i].path)},
                     {"float_kernels", nn::float_kernels_isa()}});
-    if (!load_cached(dir.file(cached_name(files[i].episode)), keys[i], &ev.checkpoints[i])) to_do.push_back(i);
+    if (!load_cached(dir.file(RunDir::evaluation_name(files[i].episode)), keys[i], &ev.checkpoints[i])) to_do.push_back(i);
   }
   EvaluationMeter meter(static_cast<uint32_t>(to_do.size()) * (settings.validation_results + settings.test_results));
   for (size_t n = 0; n < to_do.size(); ++n) {
@@ -272,7 +266,7 @@ RunEvaluation evaluate_run(RunDir& dir, const ProtocolSettings& settings, const 
     PolicyResults& r = ev.checkpoints[to_do[n]];
     r = evaluate_policy(*policy, validation, test, settings, progress, label, &meter);
     r.episode = f.episode;
-    store_cached(dir.file(cached_name(f.episode)), keys[to_do[n]], r);
+    store_cached(dir.file(RunDir::evaluation_name(f.episode)), keys[to_do[n]], r);
   }
   for (int which = 0; which < 2; ++which) {
     RandomPolicy random;

@@ -155,6 +155,12 @@ std::string RunDir::checkpoint_name(uint32_t episode) {
   return buf;
 }
 
+std::string RunDir::evaluation_name(uint32_t episode) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "evaluation/episode-%06u.json", episode);
+  return buf;
+}
+
 std::string RunDir::resume_name(uint32_t episode) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "state/resume-%06u.sfb", episode);

@@ -62,6 +62,7 @@ class RunDir {
   // Resume states, sorted by episode.
   std::vector<CheckpointFile> resume_states() const;
   static std::string resume_name(uint32_t episode);      // "state/resume-000500.sfb"
+  static std::string evaluation_name(uint32_t episode);  // "evaluation/episode-000500.json" (cached results)
 
   // Removes leftovers of writes a kill interrupted ("*.tmp-<pid>" files).
   void remove_temporaries() const;
