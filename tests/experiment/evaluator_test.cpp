@@ -130,4 +130,31 @@ TEST(Evaluator, SummarySplitsByBlockedAtStart) {
   EXPECT_NEAR(st.std, std::sqrt(2 * 7.5 * 7.5), 1e-12);
 }
 
+// The evaluation's ETA: the mean time per result so far times the results left, unknown
+// before the first; and evaluate_policy counts every validation and test result it computes.
+TEST(EvaluationMeter, PricesTheResultsLeftAtTheMeanSoFar) {
+  EvaluationMeter meter(20);
+  EXPECT_LT(meter.remaining_s(30.0), 0.0);
+  EXPECT_EQ(meter.eta(), "?");
+  for (int i = 0; i < 5; ++i) meter.add_result();
+  EXPECT_DOUBLE_EQ(meter.remaining_s(50.0), 150.0);  // 10 s per result, 15 left
+  for (int i = 0; i < 15; ++i) meter.add_result();
+  EXPECT_DOUBLE_EQ(meter.remaining_s(200.0), 0.0);
+  meter.add_result();  // more than announced: nothing is left, never a negative estimate
+  EXPECT_DOUBLE_EQ(meter.remaining_s(210.0), 0.0);
+
+  sf::Pcg32 rng(8);
+  const std::vector<Config> validation = sf::sim::sample_configs(sf::sim::Task::kSecondary, 3, rng);
+  const std::vector<Config> test = sf::sim::sample_configs(sf::sim::Task::kSecondary, 3, rng);
+  ProtocolSettings settings;
+  settings.validation_results = 2;
+  settings.test_results = 3;
+  ScriptedPolicy scripted;
+  EvaluationMeter two_policies(2 * (settings.validation_results + settings.test_results));
+  evaluate_policy(scripted, validation, test, settings, nullptr, "", &two_policies);
+  EXPECT_DOUBLE_EQ(two_policies.remaining_s(60.0), 60.0);  // 5 of 10 in 60 s: 5 left at 12 s
+  evaluate_policy(scripted, validation, test, settings, nullptr, "", &two_policies);
+  EXPECT_DOUBLE_EQ(two_policies.remaining_s(120.0), 0.0);
+}
+
 }  // namespace

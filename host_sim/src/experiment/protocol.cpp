@@ -64,10 +64,14 @@ EvaluationMeter::EvaluationMeter(uint32_t results_total)
 
 void EvaluationMeter::add_result() { ++done_; }
 
+double EvaluationMeter::remaining_s(double elapsed_s) const {
+  if (done_ == 0) return -1.0;
+  return elapsed_s / done_ * (total_ > done_ ? total_ - done_ : 0);
+}
+
 std::string EvaluationMeter::eta() const {
-  if (done_ == 0) return "?";
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-  return host::format_duration(s / done_ * (total_ > done_ ? total_ - done_ : 0));
+  const double left = remaining_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  return left < 0.0 ? "?" : host::format_duration(left);
 }
 
 PolicyResults evaluate_policy(BatchPolicy& policy, const std::vector<sim::Config>& validation,

@@ -53,6 +53,9 @@ class EvaluationMeter {
   void add_result();
   // "4m05s" at the mean time per result so far; "?" before the first.
   std::string eta() const;
+  // The seconds left after `elapsed_s` of the meter's life, at the mean time per result so
+  // far; negative before the first result (unknown). eta()'s arithmetic, on a given clock.
+  double remaining_s(double elapsed_s) const;
 
  private:
   uint32_t total_, done_ = 0;
