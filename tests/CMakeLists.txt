@@ -183,6 +183,11 @@ add_test(NAME app.train_evaluate_refusals
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/cli_refusals.py
                  $<TARGET_FILE:slowfeat> ${CMAKE_CURRENT_BINARY_DIR}/app_train_refusals)
 set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 900)
+# tools/results/learning_speed.py (the training episodes to 50 / 80 % success per run and cell)
+# on a hand-made run root, and its refusals.
+add_test(NAME tools.learning_speed
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/learning_speed_test.py
+                 ${PROJECT_SOURCE_DIR}/tools/results ${CMAKE_CURRENT_BINARY_DIR}/tools_learning_speed)
 # Transfer mode controller (docs/controller.md): determinism, protocol, re-run after SIGINT,
 # a changed backbone and bad settings refused.
 add_test(NAME app.controller_end_to_end

@@ -22,7 +22,10 @@ import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 from atomic_png import save_png_atomic  # noqa: E402
 
-COLOURS = {"none": "tab:grey", "full": "tab:blue", "pca": "tab:green", "sfa": "tab:red", "incsfa": "tab:purple"}
+# One colour per transfer mode (a mode missing here fell back on matplotlib's cycle and drew
+# controller in full's blue).
+COLOURS = {"none": "tab:grey", "full": "tab:blue", "pca": "tab:green", "sfa": "tab:red", "incsfa": "tab:purple",
+           "controller": "tab:orange"}
 
 
 def save(fig, path):
