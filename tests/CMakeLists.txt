@@ -188,6 +188,11 @@ set_tests_properties(app.train_evaluate_end_to_end PROPERTIES TIMEOUT 900)
 add_test(NAME tools.learning_speed
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/learning_speed_test.py
                  ${PROJECT_SOURCE_DIR}/tools/results ${CMAKE_CURRENT_BINARY_DIR}/tools_learning_speed)
+# tools/results/feature_shift.py (the projections' spread on a second task's hidden layer) on
+# hand-made data, and its refusals.
+add_test(NAME tools.feature_shift
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/feature_shift_test.py
+                 ${PROJECT_SOURCE_DIR}/tools/results ${CMAKE_CURRENT_BINARY_DIR}/tools_feature_shift)
 # Transfer mode controller (docs/controller.md): determinism, protocol, re-run after SIGINT,
 # a changed backbone and bad settings refused.
 add_test(NAME app.controller_end_to_end
