@@ -95,6 +95,13 @@ add_test(NAME app.features.fit_sfa
                  --lengths ${FEATURES_DATA}/lengths.npy -k 8 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli)
 set_tests_properties(app.features.fit_sfa PROPERTIES PASS_REGULAR_EXPRESSION "sfa: D=24 k=8 T=900 trajectories=3 rank=23"
                      FIXTURES_SETUP features_cli)
+# IncSFA reports the whitening rank its spectrum left (9 of the 23 live directions after one pass
+# over 900 samples), not the 24 components allotted, and says which outputs are 0.
+add_test(NAME app.features.fit_incsfa_reports_its_rank
+         COMMAND slowfeat features fit --method incsfa --input ${FEATURES_DATA}/x.npy
+                 --lengths ${FEATURES_DATA}/lengths.npy -k 24 --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli_incsfa)
+set_tests_properties(app.features.fit_incsfa_reports_its_rank PROPERTIES
+                     PASS_REGULAR_EXPRESSION "incsfa: D=24 k=24 T=900 trajectories=3 rank=9 fit[^\n]*\nincsfa: the whitening kept 9 directions[^\n]*outputs 10-24 are 0")
 add_test(NAME app.features.apply_q15
          COMMAND slowfeat features apply --projection ${CMAKE_CURRENT_BINARY_DIR}/features_cli/projection.sfb
                  --input ${FEATURES_DATA}/x.npy --out ${CMAKE_CURRENT_BINARY_DIR}/features_cli/y_q15.npy --fixed-point)

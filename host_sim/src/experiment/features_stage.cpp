@@ -94,7 +94,9 @@ FeatureFitOutcome fit_features(const FeatureFitSettings& a, const std::string& o
       p.gamma = a.gamma;
       host::IncSfaLearner inc(p, a.seed, "incsfa (--whitening-dim, --eta, --gamma, -k)");
       for (uint32_t e = 0; e < a.epochs; ++e) inc.update_trajectories(x.data.data(), lengths);
-      report.rank = inc.state().params().whitening_dim;
+      // The whitening rank the spectrum left (IncSfa::whitening_rank), not the components
+      // allotted (whitening_dim): outputs beyond it are 0.
+      report.rank = inc.state().whitening_rank();
       return inc.projection();
     }
     features::FitOptions opt;
