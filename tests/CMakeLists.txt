@@ -200,6 +200,11 @@ add_test(NAME tools.learning_speed
 add_test(NAME tools.feature_shift
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/feature_shift_test.py
                  ${PROJECT_SOURCE_DIR}/tools/results ${CMAKE_CURRENT_BINARY_DIR}/tools_feature_shift)
+# tools/results/feature_spectrum.py (where each feature's variance lies in the source layer's
+# spectrum) on a layer of known variances, and its refusals.
+add_test(NAME tools.feature_spectrum
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/experiment/feature_spectrum_test.py
+                 ${PROJECT_SOURCE_DIR}/tools/results ${CMAKE_CURRENT_BINARY_DIR}/tools_feature_spectrum)
 # Transfer mode controller (docs/controller.md): determinism, protocol, re-run after SIGINT,
 # a changed backbone and bad settings refused.
 add_test(NAME app.controller_end_to_end
