@@ -16,18 +16,17 @@ import os
 import sys
 
 import numpy as np
+from projection_files import METHODS, fitted_projections, load_array
 
-METHODS = ("pca", "sfa", "incsfa")
+TOOL = "feature_shift.py"
 
 
 def fail(msg):
-    sys.exit("feature_shift.py: " + msg)
+    sys.exit(TOOL + ": " + msg)
 
 
 def load(path):
-    if not os.path.exists(path):
-        fail(f"{path} is missing")
-    return np.load(path).astype(np.float64)
+    return load_array(path, TOOL)
 
 
 def tails(f, sd):
@@ -46,18 +45,16 @@ def main():
     new = load(os.path.join(other, "hidden.npy"))
     if fitted.ndim != 2 or new.ndim != 2 or fitted.shape[1] != new.shape[1]:
         fail(f"the two hidden.npy have shapes {fitted.shape} and {new.shape}: not the same layer")
+    fits = fitted_projections(root)
+    if not fits:
+        fail(f"{root}/features holds none of {', '.join(METHODS)} (matrix.npy)")
     rms = lambda a: float(np.sqrt((a ** 2).mean()))  # noqa: E731
     print(f"hidden layer ({fitted.shape[1]} units): RMS {rms(fitted):.3f} on the fitted data "
           f"({fitted.shape[0]} rows), {rms(new):.3f} on {other} ({new.shape[0]} rows)")
     print("| projection | RMS fitted / new | sd ratio median / max (> 3x) | mean shift median / max (sd) |"
           " kurtosis fitted / new | |z| > 5 fitted / new (%) |")
     print("| --- | --- | --- | --- | --- | --- |")
-    found = 0
-    for m in METHODS:
-        d = os.path.join(root, "features", m)
-        if not os.path.exists(os.path.join(d, "matrix.npy")):
-            continue
-        found += 1
+    for m, d in fits:
         w, mu = load(os.path.join(d, "matrix.npy")), load(os.path.join(d, "mean.npy"))
         if w.ndim != 2 or w.shape[1] != fitted.shape[1] or mu.shape != (fitted.shape[1],):
             fail(f"{d}: matrix {w.shape} / mean {mu.shape} do not fit a {fitted.shape[1]}-unit layer")
@@ -72,8 +69,6 @@ def main():
         print(f"| {m}{dead} | {rms(f_fit):.3f} / {rms(f_new):.3f} | {np.median(ratio):.2f} / {ratio.max():.2f} "
               f"({int((ratio > 3).sum())}) | {np.median(shift):.2f} / {shift.max():.2f} | {k_fit:.1f} / {k_new:.1f} |"
               f" {t_fit:.2f} / {t_new:.2f} |")
-    if not found:
-        fail(f"{root}/features holds none of {', '.join(METHODS)} (matrix.npy, mean.npy)")
 
 
 if __name__ == "__main__":

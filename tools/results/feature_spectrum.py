@@ -17,18 +17,17 @@ import os
 import sys
 
 import numpy as np
+from projection_files import METHODS, fitted_projections, load_array
 
-METHODS = ("pca", "sfa", "incsfa")
+TOOL = "feature_spectrum.py"
 
 
 def fail(msg):
-    sys.exit("feature_spectrum.py: " + msg)
+    sys.exit(TOOL + ": " + msg)
 
 
 def load(path):
-    if not os.path.exists(path):
-        fail(f"{path} is missing")
-    return np.load(path).astype(np.float64)
+    return load_array(path, TOOL)
 
 
 def shares_below(w, lam, vecs, floor):
@@ -52,6 +51,9 @@ def main():
     hidden = load(os.path.join(a.root, "collect", "hidden.npy"))
     if hidden.ndim != 2 or hidden.shape[0] < 2:
         fail(f"{a.root}/collect/hidden.npy has shape {hidden.shape}: not a samples x units matrix")
+    fits = fitted_projections(a.root)
+    if not fits:
+        fail(f"{a.root}/features holds none of {', '.join(METHODS)} (matrix.npy)")
     lam, vecs = np.linalg.eigh(np.cov(hidden, rowvar=False))
     lam = np.clip(lam, 0.0, None)
     above = int((lam > a.floor * lam.max()).sum())
@@ -61,12 +63,7 @@ def main():
     print(f"| projection | features with variance | share below {a.floor:g}: median / mean | features > 50 % below |"
           " first 20 features' shares |")
     print("| --- | ---: | ---: | ---: | --- |")
-    found = 0
-    for m in METHODS:
-        d = os.path.join(a.root, "features", m)
-        if not os.path.exists(os.path.join(d, "matrix.npy")):
-            continue
-        found += 1
+    for m, d in fits:
         w = load(os.path.join(d, "matrix.npy"))
         if w.ndim != 2 or w.shape[1] != hidden.shape[1]:
             fail(f"{d}/matrix.npy has shape {w.shape}: not k x {hidden.shape[1]}")
@@ -76,8 +73,6 @@ def main():
         median = float(np.median(s[ok])) if ok.any() else float("nan")
         mean = float(np.mean(s[ok])) if ok.any() else float("nan")
         print(f"| {m} | {int(ok.sum())} of {len(s)} | {median:.2f} / {mean:.2f} | {int((s[ok] > 0.5).sum())} | {first} |")
-    if not found:
-        fail(f"{a.root}/features holds none of {', '.join(METHODS)} (matrix.npy)")
 
 
 if __name__ == "__main__":
