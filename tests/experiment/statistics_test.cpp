@@ -105,6 +105,29 @@ TEST(TransferStatistics, PoolsSeedsAndTestsEveryPair) {
   EXPECT_LT(t["pooled"]["ci"][1].get<double>(), 0.0);
 }
 
+// Each seed's mean in seed order, whatever order the runs come in (roots merged from several
+// machines), as the main table prints them; a cell of one seed prints none.
+TEST(TransferStatistics, ListsTheSeedMeansInSeedOrder) {
+  nlohmann::json runs = nlohmann::json::array();
+  auto add = [&](const char* mode, int seed, std::vector<double> path) {
+    runs.push_back({{"mode", mode}, {"N", 20}, {"seed", seed}, {"test_path", path}, {"test_success", path},
+                    {"test_path_blocked", path}, {"test_path_free", path},
+                    {"curve", {{{"episode", 500}, {"test_path_mean", path[0]}}}}});
+  };
+  add("pca", 3, {30, 32});
+  add("pca", 1, {50, 52});
+  add("pca", 2, {40.96, 41.04});
+  add("none", 2, {10, 11});
+  const nlohmann::json s = transfer_statistics(runs, {"none", "pca"}, {20});
+  const nlohmann::json& pca = s["20"]["modes"]["pca"];
+  EXPECT_EQ(pca["seed_ids"], nlohmann::json::parse("[1, 2, 3]"));
+  ASSERT_EQ(pca["path_seed_means"].size(), 3u);
+  EXPECT_NEAR(pca["path_seed_means"][0].get<double>(), 51.0, 1e-12);
+  EXPECT_NEAR(pca["path_seed_std"].get<double>(), 10.0, 1e-9);  // 51, 41, 31
+  EXPECT_EQ(seed_means_text(pca), "per seed 51.0 / 41.0 / 31.0; ");
+  EXPECT_EQ(seed_means_text(s["20"]["modes"]["none"]), "");
+}
+
 TEST(Plan, JobsFollowTheirDependencies) {
   ExperimentProfile p = named_profile("paper");
   p.source_model = "";  // the profile trains its own source (the default transfers from models/)

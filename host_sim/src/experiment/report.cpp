@@ -102,6 +102,14 @@ std::string controller_resources_markdown(const nlohmann::json& r) {
 
 }  // namespace
 
+std::string seed_means_text(const nlohmann::json& cell) {
+  const nlohmann::json& means = cell.at("path_seed_means");
+  if (means.size() < 2) return "";
+  std::string out = "per seed ";
+  for (size_t i = 0; i < means.size(); ++i) out += (i ? " / " : "") + fmt(means[i].get<double>());
+  return out + "; ";
+}
+
 nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector<std::string>& modes,
                                    const std::vector<uint32_t>& configs) {
   nlohmann::json out = nlohmann::json::object();
@@ -109,15 +117,16 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
     nlohmann::json cell = nlohmann::json::object();
     std::map<std::string, std::vector<double>> pooled, seed_means;
     for (const std::string& m : modes) {
-      std::vector<double> pool, means, success, blocked, free_, curve_eps;
-      std::map<uint32_t, std::vector<double>> curve;  // episode -> per-seed test means
+      std::vector<double> pool, success, blocked, free_, curve_eps;
+      std::vector<std::pair<uint32_t, double>> by_seed;  // (seed, its test mean)
+      std::map<uint32_t, std::vector<double>> curve;      // episode -> per-seed test means
       uint32_t seeds = 0;
       for (const nlohmann::json& r : runs) {
         if (r["mode"] != m || r["N"].get<uint32_t>() != n) continue;
         ++seeds;
         const std::vector<double> t = values(r["test_path"]);
         pool.insert(pool.end(), t.begin(), t.end());
-        means.push_back(mean_of(t));
+        by_seed.emplace_back(r.value("seed", 0u), mean_of(t));
         const std::vector<double> s = values(r["test_success"]), b = values(r["test_path_blocked"]),
                                   f = values(r["test_path_free"]);
         success.insert(success.end(), s.begin(), s.end());
@@ -126,7 +135,16 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
         for (const nlohmann::json& c : r["curve"]) curve[c["episode"].get<uint32_t>()].push_back(c["test_path_mean"].get<double>());
       }
       if (!seeds) continue;
+      // In seed order, whatever the order of the roots and runs (the report lists them so).
+      std::stable_sort(by_seed.begin(), by_seed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::vector<double> means;
+      std::vector<uint32_t> seed_ids;
+      for (const auto& [seed, mean] : by_seed) {
+        seed_ids.push_back(seed);
+        means.push_back(mean);
+      }
       nlohmann::json c = {{"seeds", seeds},
+                          {"seed_ids", seed_ids},
                           {"results", pool.size()},
                           {"path_mean", mean_of(pool)},
                           {"path_std", sample_std(pool)},
@@ -273,7 +291,8 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "## Transfer performance (the paper's main figure)\n\n";
   md << "![% path covered vs number of configurations](analysis/fig_transfer_vs_configs.png)\n\n";
   md << "Test % of the path covered towards the goal, mean ± standard deviation over the pooled test results "
-        "(seeds x results); success rate and the blocked / free split beside it.\n\n| mode |";
+        "(seeds x results); with several seeds each seed's mean, in seed order; success rate and the blocked / free "
+        "split beside it.\n\n| mode |";
   for (uint32_t n : configs) md << " N = " << n << " |";
   md << "\n| --- |";
   for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
@@ -288,7 +307,8 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
       }
       const uint32_t k = c[m]["seeds"].get<uint32_t>();
       md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>()) << " ("
-         << (k < profile.seeds ? std::to_string(k) + " of " + std::to_string(profile.seeds) + " seeds; " : std::string()) << "success "
+         << (k < profile.seeds ? std::to_string(k) + " of " + std::to_string(profile.seeds) + " seeds; " : std::string())
+         << seed_means_text(c[m]) << "success "
          << fmt(c[m]["success_mean"].get<double>()) << ", blocked " << fmt(c[m]["path_blocked_mean"].get<double>())
          << " / free " << fmt(c[m]["path_free_mean"].get<double>()) << ") |";
     }

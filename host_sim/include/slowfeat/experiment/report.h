@@ -17,6 +17,10 @@ namespace experiment {
 nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector<std::string>& modes,
                                    const std::vector<uint32_t>& configs);
 
+// "per seed 38.8 / 30.9 / 19.5; " from one mode's cell of transfer_statistics (its
+// path_seed_means, in seed order); "" for a cell of one seed. The main table's text.
+std::string seed_means_text(const nlohmann::json& cell);
+
 struct ReportOutcome {
   std::string report;                  // path of report.md
   std::vector<std::string> figures;    // PNG files written
