@@ -74,12 +74,18 @@ TEST(Pearson, IsBoundedAndUndefinedForConstants) {
   EXPECT_NEAR(pearson(x, w, 5), 0.8, 1e-12);
 }
 
+// One run as analysis.json lists it, its test results `path` standing in for every metric.
+nlohmann::json run_entry(const char* mode, int n, int seed, const std::vector<double>& path) {
+  return {{"mode", mode},           {"N", n},
+          {"seed", seed},           {"test_path", path},
+          {"test_success", path},   {"test_path_blocked", path},
+          {"test_path_free", path}, {"curve", {{{"episode", 500}, {"test_path_mean", path[0]}}}}};
+}
+
 TEST(TransferStatistics, PoolsSeedsAndTestsEveryPair) {
   nlohmann::json runs = nlohmann::json::array();
   auto add = [&](const char* mode, int seed, std::vector<double> path) {
-    runs.push_back({{"mode", mode}, {"N", 50}, {"seed", seed}, {"test_path", path}, {"test_success", path},
-                    {"test_path_blocked", path}, {"test_path_free", path},
-                    {"curve", {{{"episode", 500}, {"test_path_mean", path[0]}}}}});
+    runs.push_back(run_entry(mode, 50, seed, path));
   };
   add("sfa", 1, {70, 72, 71});
   add("sfa", 2, {74, 73, 75});
@@ -110,9 +116,7 @@ TEST(TransferStatistics, PoolsSeedsAndTestsEveryPair) {
 TEST(TransferStatistics, ListsTheSeedMeansInSeedOrder) {
   nlohmann::json runs = nlohmann::json::array();
   auto add = [&](const char* mode, int seed, std::vector<double> path) {
-    runs.push_back({{"mode", mode}, {"N", 20}, {"seed", seed}, {"test_path", path}, {"test_success", path},
-                    {"test_path_blocked", path}, {"test_path_free", path},
-                    {"curve", {{{"episode", 500}, {"test_path_mean", path[0]}}}}});
+    runs.push_back(run_entry(mode, 20, seed, path));
   };
   add("pca", 3, {30, 32});
   add("pca", 1, {50, 52});

@@ -70,7 +70,8 @@ double EvaluationMeter::remaining_s(double elapsed_s) const {
 }
 
 std::string EvaluationMeter::eta() const {
-  const double left = remaining_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
+  const double left =
+      remaining_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
   return left < 0.0 ? "?" : host::format_duration(left);
 }
 

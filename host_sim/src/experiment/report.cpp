@@ -119,7 +119,7 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
     for (const std::string& m : modes) {
       std::vector<double> pool, success, blocked, free_, curve_eps;
       std::vector<std::pair<uint32_t, double>> by_seed;  // (seed, its test mean)
-      std::map<uint32_t, std::vector<double>> curve;      // episode -> per-seed test means
+      std::map<uint32_t, std::vector<double>> curve;     // episode -> per-seed test means
       uint32_t seeds = 0;
       for (const nlohmann::json& r : runs) {
         if (r["mode"] != m || r["N"].get<uint32_t>() != n) continue;
@@ -136,7 +136,8 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
       }
       if (!seeds) continue;
       // In seed order, whatever the order of the roots and runs (the report lists them so).
-      std::stable_sort(by_seed.begin(), by_seed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::stable_sort(by_seed.begin(), by_seed.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
       std::vector<double> means;
       std::vector<uint32_t> seed_ids;
       for (const auto& [seed, mean] : by_seed) {
@@ -291,8 +292,8 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
   md << "## Transfer performance (the paper's main figure)\n\n";
   md << "![% path covered vs number of configurations](analysis/fig_transfer_vs_configs.png)\n\n";
   md << "Test % of the path covered towards the goal, mean ± standard deviation over the pooled test results "
-        "(seeds x results); with several seeds each seed's mean, in seed order; success rate and the blocked / free "
-        "split beside it.\n\n| mode |";
+        "(seeds x results); with several seeds each seed's mean, in seed order; success rate and the "
+        "blocked / free split beside it.\n\n| mode |";
   for (uint32_t n : configs) md << " N = " << n << " |";
   md << "\n| --- |";
   for (size_t i = 0; i < configs.size(); ++i) md << " --- |";
@@ -306,11 +307,13 @@ ReportOutcome write_report(const std::vector<std::string>& roots, const std::str
         continue;
       }
       const uint32_t k = c[m]["seeds"].get<uint32_t>();
-      md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>()) << " ("
-         << (k < profile.seeds ? std::to_string(k) + " of " + std::to_string(profile.seeds) + " seeds; " : std::string())
-         << seed_means_text(c[m]) << "success "
-         << fmt(c[m]["success_mean"].get<double>()) << ", blocked " << fmt(c[m]["path_blocked_mean"].get<double>())
-         << " / free " << fmt(c[m]["path_free_mean"].get<double>()) << ") |";
+      md << " " << fmt(c[m]["path_mean"].get<double>()) << " ± " << fmt(c[m]["path_std"].get<double>())
+         << " ("
+         << (k < profile.seeds ? std::to_string(k) + " of " + std::to_string(profile.seeds) + " seeds; "
+                               : std::string())
+         << seed_means_text(c[m]) << "success " << fmt(c[m]["success_mean"].get<double>()) << ", blocked "
+         << fmt(c[m]["path_blocked_mean"].get<double>()) << " / free "
+         << fmt(c[m]["path_free_mean"].get<double>()) << ") |";
     }
     md << "\n";
   }
