@@ -29,11 +29,12 @@ void run_fit(const experiment::FeatureFitSettings& a, const std::string& out) {
   std::printf("%s: D=%u k=%u T=%zu trajectories=%zu rank=%u fit %.3f s; first values:", a.method.c_str(), r.input_dim,
               r.k, r.samples, r.trajectories, r.rank, r.seconds);
   for (double v : r.values) std::printf(" %.6g", v);
-  if (a.method == "incsfa" && r.rank < r.k)
+  // Only IncSFA gets here: the exact fits refuse a k above the rank.
+  if (r.rank < r.k)
     std::printf(
-        "\nincsfa: the whitening kept %u directions (eigenvalue above rank_threshold x the largest), fewer "
+        "\n%s: the whitening kept %u directions (eigenvalue above rank_threshold x the largest), fewer "
         "than k = %u: outputs %u-%u are 0",
-        r.rank, r.k, r.rank + 1, r.k);
+        a.method.c_str(), r.rank, r.k, r.rank + 1, r.k);
   std::printf("\nwrote %s/{projection.sfb,mean.npy,matrix.npy,values.npy,features.npy,fit.json}\n", out.c_str());
 }
 

@@ -52,6 +52,12 @@ os.makedirs(os.path.join(scratch, "wide"))
 shutil.copy(os.path.join(scratch, "wide.npy"), os.path.join(scratch, "wide", "hidden.npy"))
 r = run(root, os.path.join(scratch, "wide"))
 assert r.returncode != 0 and "not the same layer" in r.stderr, r.stderr
+os.makedirs(os.path.join(scratch, "garbage"))
+with open(os.path.join(scratch, "garbage", "hidden.npy"), "wb") as f:
+    f.write(b"not an array")
+r = run(root, os.path.join(scratch, "garbage"))
+assert r.returncode != 0 and "garbage/hidden.npy is not a numeric .npy array" in r.stderr \
+    and "Traceback" not in r.stderr, r.stderr
 r = run(root, os.path.join(scratch, "nowhere"))
 assert r.returncode != 0 and "nowhere/hidden.npy is missing" in r.stderr, r.stderr
 shutil.rmtree(os.path.join(root, "features"))

@@ -68,6 +68,13 @@ assert r.returncode != 0 and "targets is missing" in r.stderr, r.stderr
 os.makedirs(os.path.join(empty, "targets", "pca-N20-s1"))
 r = run(empty)
 assert r.returncode != 0 and "holds no evaluated run" in r.stderr, r.stderr
+bad = os.path.join(scratch, "bad")
+write_run(bad, "pca-N50-s1", "pca", 50, 1, [1] * 60, 50.0)
+with open(os.path.join(bad, "targets", "pca-N50-s1", "episodes.csv"), "a") as f:
+    f.write("61,0,maybe,200\n")
+r = run(bad)
+assert r.returncode != 0 and "pca-N50-s1: not a finished target run's files" in r.stderr \
+    and "Traceback" not in r.stderr, r.stderr
 r = run(root, "--window", "0")
 assert r.returncode != 0 and "--window 0" in r.stderr, r.stderr
 print("learning_speed.py: every check passed")

@@ -40,6 +40,13 @@ def first_episode_at(reached, window, level):
 
 
 def read_run(run_dir, window):
+    try:
+        return parse_run(run_dir, window)
+    except (KeyError, TypeError, ValueError) as e:  # json.JSONDecodeError is a ValueError
+        fail(f"{run_dir}: not a finished target run's files ({type(e).__name__}: {e})")
+
+
+def parse_run(run_dir, window):
     with open(os.path.join(run_dir, "episodes.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows or "reached" not in rows[0]:

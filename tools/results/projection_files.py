@@ -9,10 +9,13 @@ METHODS = ("pca", "sfa", "incsfa")
 
 
 def load_array(path, tool):
-    """np.load as float64; a missing file ends `tool` with a message naming it."""
+    """np.load as float64; a missing or unreadable file ends `tool` with a message naming it."""
     if not os.path.exists(path):
         sys.exit(f"{tool}: {path} is missing")
-    return np.load(path).astype(np.float64)
+    try:
+        return np.load(path).astype(np.float64)
+    except (OSError, ValueError) as e:
+        sys.exit(f"{tool}: {path} is not a numeric .npy array ({e})")
 
 
 def fitted_projections(root):

@@ -120,10 +120,8 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
       std::vector<double> pool, success, blocked, free_, curve_eps;
       std::vector<std::pair<uint32_t, double>> by_seed;  // (seed, its test mean)
       std::map<uint32_t, std::vector<double>> curve;     // episode -> per-seed test means
-      uint32_t seeds = 0;
       for (const nlohmann::json& r : runs) {
         if (r["mode"] != m || r["N"].get<uint32_t>() != n) continue;
-        ++seeds;
         const std::vector<double> t = values(r["test_path"]);
         pool.insert(pool.end(), t.begin(), t.end());
         by_seed.emplace_back(r.value("seed", 0u), mean_of(t));
@@ -134,7 +132,7 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
         free_.insert(free_.end(), f.begin(), f.end());
         for (const nlohmann::json& c : r["curve"]) curve[c["episode"].get<uint32_t>()].push_back(c["test_path_mean"].get<double>());
       }
-      if (!seeds) continue;
+      if (by_seed.empty()) continue;
       // In seed order, whatever the order of the roots and runs (the report lists them so).
       std::stable_sort(by_seed.begin(), by_seed.end(),
                        [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -144,7 +142,7 @@ nlohmann::json transfer_statistics(const nlohmann::json& runs, const std::vector
         seed_ids.push_back(seed);
         means.push_back(mean);
       }
-      nlohmann::json c = {{"seeds", seeds},
+      nlohmann::json c = {{"seeds", by_seed.size()},
                           {"seed_ids", seed_ids},
                           {"results", pool.size()},
                           {"path_mean", mean_of(pool)},
